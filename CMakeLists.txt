@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.24)
+project(csro VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---- options -------------------------------------------------------------------------------
+option(CSRO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(CSRO_SANITIZE "Build every target with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CSRO_BUILD_TESTS "Build the doctest suite" ON)
+option(CSRO_BUILD_PERF "Build the benchmarks in perf/" ON)
+set(CSRO_SIMD "auto" CACHE STRING "Kernel variants to compile: auto (avx2 + avx512) | avx512 | avx2 | none (ref only)")
+set_property(CACHE CSRO_SIMD PROPERTY STRINGS auto avx512 avx2 none)
+if(NOT CSRO_SIMD MATCHES "^(auto|avx512|avx2|none)$")
+  message(FATAL_ERROR "CSRO_SIMD must be one of auto|avx512|avx2|none, got '${CSRO_SIMD}'")
+endif()
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Sanitizers go on *every* target (our libraries, tests and tools alike): mixing instrumented and
+# uninstrumented code hides container-overflow and ODR problems.
+if(CSRO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Determinism: FMA contraction is the one value-changing transform compilers apply by default,
+# and whether it fires depends on the target. We turn it off everywhere and write every fused
+# multiply-add explicitly (std::fma in the reference kernels, _mm*_fmadd_ps in the SIMD ones), so
+# each kernel variant computes the same bits (see kernels/README.md).
+add_compile_options(-ffp-contract=off -fno-fast-math)
+
+# ---- dependencies (all from Debian packages, see setup.sh) -----------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(box2d REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only; third-party headers come in as SYSTEM includes.
+add_library(csro_warnings INTERFACE)
+target_compile_options(csro_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wimplicit-fallthrough -Wvla -Wno-psabi)
+
+# Helper: every project target gets the warnings, the root include path and, on request, -Werror.
+function(csro_target_defaults target)
+  target_link_libraries(${target} PRIVATE csro_warnings)
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  if(CSRO_WARNINGS_AS_ERRORS)
+    set_target_properties(${target} PROPERTIES COMPILE_WARNING_AS_ERROR ON)
+  endif()
+endfunction()
+
+# ---- rooms -----------------------------------------------------------------------------------
+add_subdirectory(kernels)
+add_subdirectory(engine)
+add_subdirectory(envs)
+
+add_executable(csro engine/app/main.cpp)
+csro_target_defaults(csro)
+target_link_libraries(csro PRIVATE csro_app)
+
+if(CSRO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CSRO_BUILD_PERF)
+  add_subdirectory(perf)
+endif()

@@ -1,0 +1,16 @@
+# csro_engine: everything that learns (memory, RNG, threads, config, nn, trainers, data, eval).
+# csro_app: the CLI's subcommands; the only place that knows every environment and algorithm.
+file(GLOB_RECURSE CSRO_ENGINE_SOURCES CONFIGURE_DEPENDS *.cpp)
+list(FILTER CSRO_ENGINE_SOURCES EXCLUDE REGEX "/engine/app/")
+add_library(csro_engine STATIC ${CSRO_ENGINE_SOURCES})
+csro_target_defaults(csro_engine)
+target_link_libraries(csro_engine
+  PUBLIC csro_kernels Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+         Threads::Threads hdf5::hdf5)
+target_include_directories(csro_engine SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+
+file(GLOB_RECURSE CSRO_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
+list(FILTER CSRO_APP_SOURCES EXCLUDE REGEX "/engine/app/main\\.cpp$")
+add_library(csro_app STATIC ${CSRO_APP_SOURCES})
+csro_target_defaults(csro_app)
+target_link_libraries(csro_app PUBLIC csro_engine csro_envs CLI11::CLI11)

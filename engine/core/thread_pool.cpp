@@ -1,0 +1,82 @@
+#include "engine/core/thread_pool.hpp"
+
+#include <immintrin.h>
+
+#include "engine/core/fatal.hpp"
+
+namespace csro {
+namespace {
+// Spin this many pauses before sleeping on the futex: a training step publishes jobs every few
+// microseconds, and a futex wake costs more than that.
+constexpr int kSpins = 1 << 14;
+}  // namespace
+
+ThreadPool::ThreadPool(int threads) {
+  if (threads < 1) fatal("ThreadPool: thread count must be >= 1, got %d", threads);
+  workers_.reserve(static_cast<std::size_t>(threads - 1));
+  for (int i = 0; i < threads - 1; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+ThreadPool::~ThreadPool() {
+  stop_.store(true);
+  epoch_.fetch_add(1);
+  epoch_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::work_chunks() {
+  for (;;) {
+    const std::size_t c = next_chunk_.fetch_add(1, std::memory_order_relaxed);
+    if (c >= job_chunks_) break;
+    const std::size_t begin = c * job_grain_;
+    const std::size_t end = begin + job_grain_ < job_n_ ? begin + job_grain_ : job_n_;
+    (*job_)(begin, end);
+    chunks_done_.fetch_add(1, std::memory_order_release);
+  }
+}
+
+void ThreadPool::run(std::size_t n, std::size_t grain, RangeFn fn) {
+  const std::size_t chunks = chunk_count(n, grain);
+  if (chunks == 0) return;
+  if (workers_.empty() || chunks == 1) {
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::size_t begin = c * grain;
+      fn(begin, begin + grain < n ? begin + grain : n);
+    }
+    return;
+  }
+  // wait until every worker has left the previous job before reusing its fields
+  while (busy_workers_.load(std::memory_order_acquire) != 0) _mm_pause();
+  job_ = &fn;
+  job_n_ = n;
+  job_grain_ = grain;
+  job_chunks_ = chunks;
+  chunks_done_.store(0, std::memory_order_relaxed);
+  next_chunk_.store(0, std::memory_order_relaxed);
+  busy_workers_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+  epoch_.fetch_add(1, std::memory_order_release);
+  epoch_.notify_all();
+  work_chunks();
+  while (chunks_done_.load(std::memory_order_acquire) != chunks) _mm_pause();
+}
+
+void ThreadPool::worker_loop() {
+  std::uint64_t seen = 0;
+  for (;;) {
+    std::uint64_t now = epoch_.load(std::memory_order_acquire);
+    for (int spin = 0; now == seen && spin < kSpins; ++spin) {
+      _mm_pause();
+      now = epoch_.load(std::memory_order_acquire);
+    }
+    if (now == seen) {
+      epoch_.wait(seen, std::memory_order_acquire);
+      continue;
+    }
+    seen = now;
+    if (stop_.load()) return;
+    work_chunks();
+    busy_workers_.fetch_sub(1, std::memory_order_release);
+  }
+}
+
+}  // namespace csro

@@ -1,0 +1,1 @@
+# Benchmarks: not part of ctest. Run build/perf/csro_bench.

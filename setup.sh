@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Installs every Debian package the build needs, configures CMake (Release, warnings on) into
+# build/ and builds. Idempotent: packages already present are skipped by apt, and CMake only
+# rebuilds what changed.
+#
+#   ./setup.sh                 install + configure + build
+#   ./setup.sh --with-torch    also install libtorch + OpenBLAS for the perf comparison (optional)
+#   ./setup.sh --no-build      install packages only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+with_torch=0
+build=1
+for arg in "$@"; do
+  case "$arg" in
+    --with-torch) with_torch=1 ;;
+    --no-build) build=0 ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --no-build)" >&2; exit 2 ;;
+  esac
+done
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libbox2d-dev libode-dev doctest-dev
+  libtomlplusplus-dev libcli11-dev libhdf5-dev libfmt-dev nlohmann-json3-dev
+  libbenchmark-dev libmujoco-dev gnuplot-nox
+)
+[ "$with_torch" = 1 ] && packages+=(libtorch-dev libopenblas-dev)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  echo "setup.sh: installing ${missing[*]}"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+[ "$build" = 1 ] || exit 0
+
+cmake_args=(-S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release)
+[ "${CI:-}" = "true" ] && cmake_args+=(-DCSRO_WARNINGS_AS_ERRORS=ON)
+[ -n "${CSRO_SANITIZE:-}" ] && cmake_args+=(-DCSRO_SANITIZE="${CSRO_SANITIZE}")
+[ -n "${CSRO_SIMD:-}" ] && cmake_args+=(-DCSRO_SIMD="${CSRO_SIMD}")
+cmake "${cmake_args[@]}" >/dev/null
+cmake --build build -j "$(nproc)"

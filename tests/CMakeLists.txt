@@ -1,0 +1,12 @@
+# One doctest executable; each TEST_SUITE becomes a CTest label (unit, property, integration,
+# slow), so `ctest -L property` or `ctest -LE slow` select by kind.
+find_package(doctest REQUIRED)
+include(doctest)
+
+file(GLOB_RECURSE CSRO_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_executable(csro_tests ${CSRO_TEST_SOURCES})
+csro_target_defaults(csro_tests)
+target_link_libraries(csro_tests PRIVATE csro_app doctest::doctest)
+target_compile_definitions(csro_tests PRIVATE
+  CSRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSRO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+doctest_discover_tests(csro_tests ADD_LABELS 1 WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
