@@ -10,7 +10,7 @@
 using csro::Arena;
 
 TEST_SUITE("unit") {
-  TEST_CASE("arena: every allocation is 64-byte aligned, whatever the sizes before it") {
+  TEST_CASE("arena: every allocation is 64-byte aligned - whatever the sizes before it") {
     Arena arena("align", 1 << 16);
     for (std::size_t bytes : {1u, 3u, 63u, 64u, 65u, 100u, 1000u}) {
       auto* p = arena.alloc<std::uint8_t>(bytes, "x");
@@ -20,7 +20,7 @@ TEST_SUITE("unit") {
     CHECK(reinterpret_cast<std::uintptr_t>(f) % 64 == 0);
   }
 
-  TEST_CASE("arena: marks release scratch and the space is reused; peak remembers the high water") {
+  TEST_CASE("arena: marks release scratch and the space is reused - peak remembers the high water") {
     Arena arena("marks", 4096);
     float* persistent = arena.alloc<float>(16, "persistent");
     const std::size_t after_persistent = arena.used();
@@ -72,7 +72,7 @@ TEST_SUITE("unit") {
     CHECK(arena.used() == 128);                        // nothing was taken
   }
 
-  TEST_CASE("views: compile-time shapes over arena memory, beyond Eigen's fixed-size limit") {
+  TEST_CASE("views: compile-time shapes over arena memory - beyond Eigen's fixed-size limit") {
     Arena arena("views", 1 << 20);
     auto w = csro::alloc_mat_zeroed<256, 256>(arena, "w");  // 256 KiB: too big for Mat<256,256>
     static_assert(decltype(w)::RowsAtCompileTime == 256 && decltype(w)::ColsAtCompileTime == 256);

@@ -19,7 +19,7 @@ TEST_SUITE("unit") {
           A4{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1});
   }
 
-  TEST_CASE("streams: same key same numbers; purpose, index and seed each change them") {
+  TEST_CASE("streams: same key same numbers - purpose - index and seed each change them") {
     Rng a(7, "collect", 17), b(7, "collect", 17);
     std::vector<std::uint32_t> xa, xb;
     for (int i = 0; i < 64; ++i) {
@@ -61,7 +61,7 @@ TEST_SUITE("unit") {
     }
   }
 
-  TEST_CASE("distributions: statistical sanity (moments, ranges, histogram)") {
+  TEST_CASE("distributions: statistical sanity (moments - ranges - histogram)") {
     Rng r(42, "stats", 0);
     constexpr int n = 200000;
     double sum = 0, sum2 = 0, usum = 0;

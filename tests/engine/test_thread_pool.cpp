@@ -29,7 +29,7 @@ float chunked_sum(csro::ThreadPool& pool, const std::vector<float>& x, std::size
 }  // namespace
 
 TEST_SUITE("unit") {
-  TEST_CASE("thread pool: a chunked reduction gives identical bits for 1, 2 and 3 threads") {
+  TEST_CASE("thread pool: a chunked reduction gives identical bits for 1 - 2 and 3 threads") {
     std::vector<float> x(1000003);
     csro::Rng rng(5, "pool-test", 0);
     for (auto& v : x) v = rng.normal() * 1e3f;  // wide magnitudes: order matters for the bits
@@ -50,7 +50,7 @@ TEST_SUITE("unit") {
     CHECK(bits[0] == bits[2]);
   }
 
-  TEST_CASE("thread pool: every item is visited exactly once, including ragged last chunks") {
+  TEST_CASE("thread pool: every item is visited exactly once - including ragged last chunks") {
     csro::ThreadPool pool(3);
     for (std::size_t n : {0u, 1u, 7u, 64u, 65u, 1000u}) {
       std::vector<std::atomic<int>> hits(n);
