@@ -48,7 +48,9 @@ find_package(Threads REQUIRED)
 # Warnings for our own targets only; third-party headers come in as SYSTEM includes.
 add_library(csro_warnings INTERFACE)
 target_compile_options(csro_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow -Wimplicit-fallthrough -Wvla -Wno-psabi)
+  -Wall -Wextra -Wpedantic -Wshadow -Wimplicit-fallthrough -Wvla -Wno-psabi
+  # designated initializers that leave defaulted members out are the idiom for ErrorInfo
+  -Wno-missing-field-initializers)
 
 # Helper: every project target gets the warnings, the root include path and, on request, -Werror.
 function(csro_target_defaults target)
