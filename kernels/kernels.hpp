@@ -65,8 +65,8 @@ struct KernelTable {
 
   // ---- dense layers ---------------------------------------------------------------------------
   void (*gemm)(const GemmArgs& args);
-  // out[j] = (accumulate ? out[j] : 0) + sum over r = 0..rows-1 (in order) of x[r*ldx + j].
-  // The bias gradient of a dense layer.
+  // out[j] = one chain acc = (accumulate ? out[j] : 0); for r = 0..rows-1: acc += x[r*ldx + j]
+  // (so splitting the rows over two accumulate calls is exact). The bias gradient of a dense layer.
   void (*colsum)(int rows, int n, const float* x, std::ptrdiff_t ldx, float* out, bool accumulate);
   // dz[i] = dy[i] * act'(y[i]) given the activation's *output* y: relu: y > 0 ? dy : 0;
   // tanh: dy * fma(-y, y, 1); identity: dy. In-place (dz == dy) allowed.
