@@ -1,0 +1,131 @@
+#include "engine/csro/losses.hpp"
+
+#include <cstring>
+
+#include "kernels/kernels.hpp"
+
+namespace csro::losses {
+namespace {
+const kernels::KernelTable& K() { return kernels::active(); }
+}  // namespace
+
+void club_gaussian(int rows, int latent, const float* head, float* mu, float* var) {
+  for (int r = 0; r < rows; ++r) {
+    const float* h = head + static_cast<std::ptrdiff_t>(r) * 2 * latent;
+    std::memcpy(mu + static_cast<std::ptrdiff_t>(r) * latent, h, sizeof(float) * latent);
+    K().softplus(static_cast<std::size_t>(latent), h + latent, var + static_cast<std::ptrdiff_t>(r) * latent);
+  }
+}
+
+float variational_fit(int rows, int latent, const float* e, const float* head, float w_vd,
+                      float* mu, float* var, float* scratch, float* grad_head) {
+  const std::size_t count = static_cast<std::size_t>(rows) * latent;
+  if (count == 0) return 0.0f;
+  club_gaussian(rows, latent, head, mu, var);
+  float* nll = scratch;  // count floats, reused for d/dmu below
+  K().gaussian_nll_forward(count, e, mu, var, nll);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < count; ++i) sum += nll[i];
+  const float loss = static_cast<float>(w_vd * (sum / static_cast<double>(count)));
+
+  // d(w_vd * mean nll)/d mu and /d var, then d var / d head_var = sigmoid(head_var)
+  const float g = static_cast<float>(static_cast<double>(w_vd) / static_cast<double>(count));
+  float* grad_mu = scratch;
+  float* grad_var = scratch + count;
+  K().gaussian_nll_backward(count, e, mu, var, nullptr, grad_mu, grad_var);
+  for (int r = 0; r < rows; ++r) {
+    const std::ptrdiff_t in = static_cast<std::ptrdiff_t>(r) * latent, out = 2 * in;
+    K().sigmoid(static_cast<std::size_t>(latent), head + out + latent, grad_head + out + latent);
+    for (int d = 0; d < latent; ++d) {
+      grad_head[out + d] = g * grad_mu[in + d];
+      grad_head[out + latent + d] *= g * grad_var[in + d];
+    }
+  }
+  return loss;
+}
+
+float club_upper_bound(int tasks, int n, int latent, const float* e, const float* mu,
+                       const float* var, float w_club, float* grad_e) {
+  if (tasks == 0 || n == 0) return 0.0f;
+  const float scale = static_cast<float>(static_cast<double>(w_club) / tasks);
+  double sum = 0.0;
+  const std::ptrdiff_t block = static_cast<std::ptrdiff_t>(n) * latent;
+  for (int t = 0; t < tasks; ++t) {
+    float pos = 0, neg = 0;
+    K().club_terms(n, latent, e + t * block, mu + t * block, var + t * block, scale, &pos, &neg,
+                   grad_e + t * block);
+    sum += static_cast<double>(neg) - pos;
+  }
+  return static_cast<float>(w_club * (sum / tasks));
+}
+
+float focal_distance_metric(int tasks, int latent, const float* z, const std::int32_t* task_ids,
+                            float w_z, float* grad_z) {
+  return w_z * K().focal_loss(tasks, latent, z, task_ids, w_z, grad_z);
+}
+
+void q_target(int rows, const float* reward, const float* done, const float* v_target_next,
+              float reward_scale, float gamma, float* y) {
+  for (int k = 0; k < rows; ++k)
+    y[k] = reward_scale * reward[k] + (1.0f - done[k]) * gamma * v_target_next[k];
+}
+
+float twin_q(int rows, const float* q1, const float* q2, const float* y, float* grad_q1,
+             float* grad_q2) {
+  if (rows == 0) return 0.0f;
+  const float g = static_cast<float>(2.0 / rows);
+  double s1 = 0, s2 = 0;
+  for (int k = 0; k < rows; ++k) {
+    const float d1 = q1[k] - y[k], d2 = q2[k] - y[k];
+    s1 += static_cast<double>(d1) * d1;
+    s2 += static_cast<double>(d2) * d2;
+    grad_q1[k] = g * d1;
+    grad_q2[k] = g * d2;
+  }
+  return static_cast<float>(s1 / rows + s2 / rows);
+}
+
+float value(int rows, const float* v, const float* q1_new, const float* q2_new,
+            const float* log_pi, bool max_entropy, float* grad_v) {
+  if (rows == 0) return 0.0f;
+  const float g = static_cast<float>(2.0 / rows);
+  double s = 0;
+  for (int k = 0; k < rows; ++k) {
+    const float min_q = q1_new[k] <= q2_new[k] ? q1_new[k] : q2_new[k];
+    const float v_hat = max_entropy ? min_q - log_pi[k] : min_q;
+    const float d = v[k] - v_hat;
+    s += static_cast<double>(d) * d;
+    grad_v[k] = g * d;
+  }
+  return static_cast<float>(s / rows);
+}
+
+float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
+             const float* q2_new, const float* mean, const float* log_std, float w_mean,
+             float w_std, float* grad_log_pi, float* grad_q1, float* grad_q2, float* grad_mean,
+             float* grad_log_std) {
+  if (rows == 0) return 0.0f;
+  const float inv_rows = static_cast<float>(1.0 / rows);
+  double s = 0;
+  for (int k = 0; k < rows; ++k) {
+    const bool first = q1_new[k] <= q2_new[k];
+    s += static_cast<double>(log_pi[k]) - (first ? q1_new[k] : q2_new[k]);
+    grad_log_pi[k] = inv_rows;
+    grad_q1[k] = first ? -inv_rows : 0.0f;
+    grad_q2[k] = first ? 0.0f : -inv_rows;
+  }
+  const std::size_t count = static_cast<std::size_t>(rows) * act_dim;
+  const float gm = static_cast<float>(2.0 * w_mean / static_cast<double>(count));
+  const float gs = static_cast<float>(2.0 * w_std / static_cast<double>(count));
+  double sm = 0, ss = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    sm += static_cast<double>(mean[i]) * mean[i];
+    ss += static_cast<double>(log_std[i]) * log_std[i];
+    grad_mean[i] += gm * mean[i];
+    grad_log_std[i] += gs * log_std[i];
+  }
+  const double reg = w_mean * (sm / static_cast<double>(count)) + w_std * (ss / static_cast<double>(count));
+  return static_cast<float>(s / rows + reg);
+}
+
+}  // namespace csro::losses

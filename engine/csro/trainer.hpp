@@ -1,0 +1,581 @@
+// The CSRO meta-trainer: one gradient step in the order of ../shared/spec/csro-algorithm.md
+// section 4, over compile-time sizes.
+//
+//   context batch (T x N rows) -> encoder e -> z_t = mean_j e_tj
+//   CLUB net q_psi: L_VD step (on sg(e))       -> then frozen for L_minMI
+//   encoder: L_maxMI(z) + L_minMI(e)            (FOCAL = the same with use_club = false)
+//   RL batch (T x B rows): twin Q, V with a Polyak target, tanh-Gaussian policy; z detached
+//
+// What the reference computes twice with the same result is computed once here: it runs the
+// encoder five times per step, but the encoder's parameters only change at the Adam step in 10,
+// so steps 3 and 9 see the same e. What is switched off is not computed at all: with
+// use_brac = false (the point robot) there is no dual critic, no divergence and no alpha update
+// (alpha has no effect there; the reference still trains them, spec 9.2).
+//
+// Memory: every buffer and tape comes from one arena sized at construction for the compile-time
+// maxima (Dims). step() makes no heap allocation.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/config/schema.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/rng.hpp"
+#include "engine/core/thread_pool.hpp"
+#include "engine/csro/losses.hpp"
+#include "engine/data/dataset.hpp"
+#include "engine/memory/arena.hpp"
+#include "engine/nn/mlp.hpp"
+#include "kernels/kernels.hpp"
+
+namespace csro::meta {
+
+using kernels::Act;
+
+// Compile-time sizes of one learner instantiation. Hidden widths are the paper's (spec 2):
+// 256 for policy/Q/V, 200 for the encoder and the CLUB net.
+template <int ObsDim, int ActDim, int Latent, bool NextObsInContext, int MaxTasks, int MaxContext,
+          int MaxBatch, int Hidden = 256, int EncoderHidden = 200>
+struct Dims {
+  static constexpr int S = ObsDim, A = ActDim, L = Latent;
+  static constexpr bool kNextObs = NextObsInContext;
+  static constexpr int C = S + A + 1 + (NextObsInContext ? S : 0);  // [s, a, r (, s')]
+  static constexpr int kClubIn = S + A;                             // (s, a)
+  static constexpr int kMaxTasks = MaxTasks, kMaxContext = MaxContext, kMaxBatch = MaxBatch;
+  static constexpr int kMaxCtxRows = MaxTasks * MaxContext;
+  static constexpr int kMaxRlRows = MaxTasks * MaxBatch;
+  static constexpr int H = Hidden, EH = EncoderHidden;
+  // the largest context the meta-test protocols infer z from
+  static constexpr int kMaxEvalContext = 2048;
+};
+
+// Train-time statistics of one step (the reference's loss columns).
+struct StepStats {
+  float qf_loss = 0, vf_loss = 0, policy_loss = 0;
+  float vd_loss = 0, club_loss = 0, z_loss = 0;
+  float q_mean = 0, v_mean = 0, log_pi_mean = 0, policy_mean = 0, policy_log_std = 0;
+  float z_mean_abs = 0;
+};
+
+template <class D>
+class Trainer {
+ public:
+  static constexpr int S = D::S, A = D::A, L = D::L, C = D::C;
+  static constexpr float kLogStdMin = -20.0f, kLogStdMax = 0.0f;  // spec 2 (CSRO clamps at 0)
+
+  using Encoder = nn::Mlp<Act::tanh, C, D::EH, D::EH, D::EH, L>;
+  using ClubNet = nn::Mlp<Act::tanh, D::kClubIn, D::EH, D::EH, D::EH, 2 * L>;
+  using Policy = nn::Mlp<Act::identity, S + L, D::H, D::H, D::H, 2 * A>;
+  using QNet = nn::Mlp<Act::identity, S + A + L, D::H, D::H, D::H, 1>;
+  using VNet = nn::Mlp<Act::identity, S + L, D::H, D::H, D::H, 1>;
+
+  // Validates that the config's run-time sizes fit this instantiation; throws csro::Error
+  // naming the key otherwise.
+  static void check_config(const config::Config& cfg, const std::string& file) {
+    auto fail = [&](const char* key, const std::string& expected, long long found) {
+      throw Error({.file = file, .key = key, .expected = expected, .found = std::to_string(found)});
+    };
+    const auto& a = cfg.algo;
+    if (a.latent_size != L) fail("algo.latent_size", std::to_string(L) + " (compiled)", a.latent_size);
+    if (a.net_size != D::H) fail("algo.net_size", std::to_string(D::H) + " (compiled)", a.net_size);
+    if (a.encoder_size != D::EH)
+      fail("algo.encoder_size", std::to_string(D::EH) + " (compiled)", a.encoder_size);
+    if (a.use_next_obs_in_context != D::kNextObs)
+      fail("algo.use_next_obs_in_context", D::kNextObs ? "true (compiled)" : "false (compiled)",
+           a.use_next_obs_in_context);
+    if (a.meta_batch > D::kMaxTasks)
+      fail("algo.meta_batch", "at most " + std::to_string(D::kMaxTasks), a.meta_batch);
+    if (a.embedding_batch_size > D::kMaxContext)
+      fail("algo.embedding_batch_size", "at most " + std::to_string(D::kMaxContext),
+           a.embedding_batch_size);
+    if (a.batch_size > D::kMaxBatch)
+      fail("algo.batch_size", "at most " + std::to_string(D::kMaxBatch), a.batch_size);
+    if (a.use_brac)
+      fail("algo.use_brac", "false (BRAC lands with the locomotion environments)", 1);
+    if (cfg.env.n_train_tasks > 1024)
+      fail("env.n_train_tasks", "at most 1024", cfg.env.n_train_tasks);
+    if (a.meta_batch > cfg.env.n_train_tasks)
+      fail("algo.meta_batch", "at most env.n_train_tasks", a.meta_batch);
+  }
+
+  static constexpr std::size_t arena_bytes() {
+    constexpr std::size_t ctx = D::kMaxCtxRows, rl = D::kMaxRlRows;
+    using nn::TapeMode;
+    std::size_t b = Encoder::kArenaBytes + ClubNet::kArenaBytes + Policy::kArenaBytes +
+                    2 * QNet::kArenaBytes + 2 * VNet::kArenaBytes;
+    b += Encoder::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
+    b += ClubNet::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
+    b += Policy::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += 4 * QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += VNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += VNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
+    b += Encoder::template Tape<D::kMaxEvalContext>::arena_bytes(TapeMode::inference);
+    b += Policy::template Tape<1>::arena_bytes(TapeMode::inference);
+    // plain buffers (see allocate_buffers), plus 64-byte rounding slack for each of them
+    constexpr std::size_t sample = std::max(D::kMaxContext, D::kMaxBatch);
+    const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 2 * L +
+                               rl * (2 * S + A + 2 + 2 * (S + L) + 4 * (S + A + L) + 12 * A + 6) +
+                               sample * (2 * S + A + 3);
+    return b + floats * sizeof(float) + rl * A + 64 * Arena::kAlign;
+  }
+
+  Trainer(const config::Config& cfg, std::uint64_t seed)
+      : cfg_(cfg.algo),
+        arena_("csro.trainer", arena_bytes()),
+        encoder_(arena_, "encoder", adam(cfg.algo.context_lr)),
+        club_(arena_, "club", adam(cfg.algo.context_lr)),
+        policy_(arena_, "policy", adam(cfg.algo.policy_lr)),
+        q1_(arena_, "q1", adam(cfg.algo.qf_lr)),
+        q2_(arena_, "q2", adam(cfg.algo.qf_lr)),
+        v_(arena_, "v", adam(cfg.algo.vf_lr)),
+        v_target_(arena_, "v_target", adam(cfg.algo.vf_lr)),
+        enc_tape_(arena_, "tape.encoder"),
+        club_tape_(arena_, "tape.club"),
+        policy_tape_(arena_, "tape.policy"),
+        q1_tape_(arena_, "tape.q1"),
+        q2_tape_(arena_, "tape.q2"),
+        q1_new_tape_(arena_, "tape.q1_new"),
+        q2_new_tape_(arena_, "tape.q2_new"),
+        v_tape_(arena_, "tape.v"),
+        v_target_tape_(arena_, "tape.v_target", nn::TapeMode::inference),
+        eval_enc_tape_(arena_, "tape.eval_encoder", nn::TapeMode::inference),
+        eval_policy_tape_(arena_, "tape.eval_policy", nn::TapeMode::inference),
+        rng_tasks_(seed, "train.meta_batch", 0),
+        rng_sample_(seed, "train.sample", 0),
+        rng_noise_(seed, "train.policy_noise", 0) {
+    Rng init(seed, "train.init", 0);
+    encoder_.init(init);
+    club_.init(init);
+    policy_.init(init, nn::kPolicyHeadInitBound);
+    q1_.init(init);
+    q2_.init(init);
+    v_.init(init);
+    v_target_.copy_params_from(v_);  // spec 2: the target starts as an exact copy
+    allocate_buffers();
+  }
+
+  // One gradient step on the meta-batch drawn from `train` (one TaskBuffer per training task,
+  // task_ids[i] its task index). No heap allocation.
+  StepStats step(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
+    const int T = cfg_.meta_batch, N = cfg_.embedding_batch_size, B = cfg_.batch_size;
+    const int ctx_rows = T * N, rl_rows = T * B;
+    StepStats st;
+
+    // 1-2. meta-batch without replacement, context batch, RL batch (spec 4 steps 1-2)
+    draw_meta_batch(static_cast<int>(train.size()), T);
+    for (int t = 0; t < T; ++t) sample_context(*train[static_cast<std::size_t>(batch_tasks_[t])], t, N);
+    for (int t = 0; t < T; ++t) sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B);
+
+    // 3. encoder over the context; z_t = mean_j e_tj
+    const float* e = encoder_.forward(pool, ctx_, ctx_rows, enc_tape_);
+    task_means(e, T, N, z_);
+    build_rl_inputs(T, B);
+
+    // policy on [s, sg z]: mean, clamped log-std, reparameterised sample
+    const float* pout = policy_.forward(pool, x_sz_, rl_rows, policy_tape_);
+    split_policy_output(pout, rl_rows);
+    for (int i = 0; i < rl_rows * A; ++i) eps_[i] = rng_noise_.normal();
+    kernels::active().tanh_gaussian_forward(rl_rows, A, mean_, log_std_, eps_, u_, a_new_, log_pi_);
+
+    // 4. critics on the data actions, V on (s, z); 7. target V on (s', z), no gradient
+    const float* q1 = q1_.forward(pool, x_saz_, rl_rows, q1_tape_);
+    const float* q2 = q2_.forward(pool, x_saz_, rl_rows, q2_tape_);
+    const float* v = v_.forward(pool, x_sz_, rl_rows, v_tape_);
+    const float* vt = v_target_.forward(pool, x_next_z_, rl_rows, v_target_tape_);
+    losses::q_target(rl_rows, rew_, done_, vt, static_cast<float>(cfg_.reward_scale),
+                     static_cast<float>(cfg_.discount), y_);
+
+    // 8. CLUB net: fit q_psi(e | s, a) to sg(e) (L_VD), before the encoder update
+    if (cfg_.use_club) {
+      const float* head = club_.forward(pool, ctx_sa_, ctx_rows, club_tape_);
+      club_.zero_grad();
+      st.vd_loss = losses::variational_fit(ctx_rows, L, e, head,
+                                           static_cast<float>(cfg_.club_model_loss_weight), mu_,
+                                           var_, club_scratch_, grad_head_);
+      club_.backward(pool, club_tape_, grad_head_, nullptr);
+      club_.adam_step(pool);
+    }
+
+    // 9. encoder gradients: L_minMI with the updated, frozen q_psi, plus L_maxMI through z
+    encoder_.zero_grad();
+    if (cfg_.use_club) {
+      const float* head = club_.forward(pool, ctx_sa_, ctx_rows, club_tape_);
+      losses::club_gaussian(ctx_rows, L, head, mu_, var_);
+      st.club_loss = losses::club_upper_bound(T, N, L, e, mu_, var_,
+                                              static_cast<float>(cfg_.club_loss_weight), grad_e_);
+    } else {
+      std::fill(grad_e_, grad_e_ + static_cast<std::ptrdiff_t>(ctx_rows) * L, 0.0f);
+    }
+    if (cfg_.use_focal_cl) {
+      st.z_loss = losses::focal_distance_metric(T, L, z_, batch_task_ids_.data(),
+                                                static_cast<float>(cfg_.z_loss_weight), grad_z_);
+      // z_t = mean_j e_tj, so each e_tj receives grad_z_t / N
+      const float inv_n = 1.0f / static_cast<float>(N);
+      for (int t = 0; t < T; ++t)
+        for (int j = 0; j < N; ++j)
+          for (int d = 0; d < L; ++d)
+            grad_e_[(static_cast<std::ptrdiff_t>(t) * N + j) * L + d] += grad_z_[t * L + d] * inv_n;
+    }
+    encoder_.backward(pool, enc_tape_, grad_e_, nullptr);
+
+    // 10. Q update, then the encoder's Adam step (its gradients are L_minMI + L_maxMI only)
+    st.qf_loss = losses::twin_q(rl_rows, q1, q2, y_, grad_q1_, grad_q2_);
+    q1_.zero_grad();
+    q2_.zero_grad();
+    q1_.backward(pool, q1_tape_, grad_q1_, nullptr);
+    q2_.backward(pool, q2_tape_, grad_q2_, nullptr);
+    q1_.adam_step(pool);
+    q2_.adam_step(pool);
+    encoder_.adam_step(pool);
+
+    // 11. min Q on the new actions with the updated critics
+    build_new_action_inputs(rl_rows);
+    const float* q1n = q1_.forward(pool, x_sanz_, rl_rows, q1_new_tape_);
+    const float* q2n = q2_.forward(pool, x_sanz_, rl_rows, q2_new_tape_);
+
+    // 12. V update and the Polyak target
+    st.vf_loss = losses::value(rl_rows, v, q1n, q2n, log_pi_, cfg_.max_entropy, grad_v_);
+    v_.zero_grad();
+    v_.backward(pool, v_tape_, grad_v_, nullptr);
+    v_.adam_step(pool);
+    v_target_.polyak_update(pool, v_, cfg_.soft_target_tau);
+
+    // 13. policy update: through log pi, through min Q via a~, and the mean/log-std regularisers
+    st.policy_loss = losses::policy(rl_rows, A, log_pi_, q1n, q2n, mean_, log_std_,
+                                    static_cast<float>(cfg_.policy_mean_reg_weight),
+                                    static_cast<float>(cfg_.policy_std_reg_weight), grad_log_pi_,
+                                    grad_q1_, grad_q2_, reg_mean_, reg_log_std_);
+    // the regulariser gradients were written into reg_*; the tanh-Gaussian backward writes grad_*
+    q1_.backward_input(pool, q1_new_tape_, grad_q1_, grad_x1_);
+    q2_.backward_input(pool, q2_new_tape_, grad_q2_, grad_x2_);
+    for (int k = 0; k < rl_rows; ++k)
+      for (int i = 0; i < A; ++i) {
+        const std::ptrdiff_t col = static_cast<std::ptrdiff_t>(k) * (S + A + L) + S + i;
+        grad_a_[k * A + i] = grad_x1_[col] + grad_x2_[col];
+      }
+    kernels::active().tanh_gaussian_backward(rl_rows, A, log_std_, eps_, a_new_, grad_a_,
+                                             grad_log_pi_, grad_mean_, grad_log_std_);
+    join_policy_grad(rl_rows);
+    policy_.zero_grad();
+    policy_.backward(pool, policy_tape_, grad_pout_, nullptr);
+    policy_.adam_step(pool);
+    // 14. alpha: nothing to do without BRAC (see the header comment)
+
+    summarize(st, T, rl_rows, q1, v);
+    return st;
+  }
+
+  // ---- the agent at meta-test time ---------------------------------------------------------
+  // z = mean of the encoder over `rows` context rows (rows x C); z = 0 for rows == 0 (the prior).
+  void infer_z(ThreadPool& pool, const float* context, int rows, float* z) noexcept {
+    std::fill(z, z + L, 0.0f);
+    if (rows <= 0) return;
+    rows = std::min(rows, D::kMaxEvalContext);
+    const float* e = encoder_.forward(pool, context, rows, eval_enc_tape_);
+    task_means(e, 1, rows, z);
+  }
+  // a = tanh(mean) (deterministic) or a tanh-Gaussian sample, for one observation.
+  void act(ThreadPool& pool, const float* obs, const float* z, bool deterministic, Rng& rng,
+           float* action) noexcept {
+    float x[S + L];
+    std::memcpy(x, obs, sizeof(float) * S);
+    std::memcpy(x + S, z, sizeof(float) * L);
+    const float* out = policy_.forward(pool, x, 1, eval_policy_tape_);
+    if (deterministic) {
+      kernels::active().tanh(A, out, action);
+      return;
+    }
+    float ls[A], eps[A], u[A], logp;
+    for (int i = 0; i < A; ++i) {
+      ls[i] = std::clamp(out[A + i], kLogStdMin, kLogStdMax);
+      eps[i] = rng.normal();
+    }
+    kernels::active().tanh_gaussian_forward(1, A, out, ls, eps, u, action, &logp);
+  }
+
+  // ---- checkpoints -------------------------------------------------------------------------
+  // Every learned number and every RNG position, as named sections.
+  template <class Put>
+  void save_state(Put&& put) const {
+    auto net = [&](const std::string& name, const auto& n) {
+      std::vector<std::byte> p, o;
+      n.save_params(p);
+      n.save_optimizer(o);
+      put(name + ".params", p);
+      put(name + ".adam", o);
+    };
+    net("encoder", encoder_);
+    net("club", club_);
+    net("policy", policy_);
+    net("q1", q1_);
+    net("q2", q2_);
+    net("v", v_);
+    std::vector<std::byte> vt;
+    v_target_.save_params(vt);
+    put("v_target.params", vt);
+    std::vector<std::byte> r(3 * sizeof(Rng::State));
+    std::memcpy(r.data(), &rng_tasks_.state(), sizeof(Rng::State));
+    std::memcpy(r.data() + sizeof(Rng::State), &rng_sample_.state(), sizeof(Rng::State));
+    std::memcpy(r.data() + 2 * sizeof(Rng::State), &rng_noise_.state(), sizeof(Rng::State));
+    put("rng", r);
+  }
+  template <class Get>
+  void load_state(Get&& get, const std::string& source) {
+    auto net = [&](const std::string& name, auto& n) {
+      n.load_params(get(name + ".params"), source);
+      n.load_optimizer(get(name + ".adam"), source);
+    };
+    net("encoder", encoder_);
+    net("club", club_);
+    net("policy", policy_);
+    net("q1", q1_);
+    net("q2", q2_);
+    net("v", v_);
+    v_target_.load_params(get("v_target.params"), source);
+    const std::span<const std::byte> r = get("rng");
+    if (r.size() != 3 * sizeof(Rng::State))
+      throw Error({.file = source, .key = "rng", .expected = std::to_string(3 * sizeof(Rng::State)) + " bytes",
+                   .found = std::to_string(r.size()) + " bytes"});
+    Rng::State s[3];
+    std::memcpy(s, r.data(), sizeof s);
+    rng_tasks_ = Rng(s[0]);
+    rng_sample_ = Rng(s[1]);
+    rng_noise_ = Rng(s[2]);
+  }
+
+  const Arena& arena() const noexcept { return arena_; }
+  const Policy& policy() const noexcept { return policy_; }
+  const Encoder& encoder() const noexcept { return encoder_; }
+  // the z of the last step's meta-batch (T x L) and its task slots
+  const float* last_z() const noexcept { return z_; }
+
+ private:
+  static nn::AdamConfig adam(double lr) {
+    nn::AdamConfig c;
+    c.lr = lr;
+    return c;
+  }
+
+  template <class T>
+  T* buf(std::size_t n, const char* what) {
+    return arena_.alloc_zeroed<T>(n, what);
+  }
+
+  void allocate_buffers() {
+    constexpr std::size_t ctx = D::kMaxCtxRows, rl = D::kMaxRlRows;
+    ctx_ = buf<float>(ctx * C, "ctx");
+    ctx_sa_ = buf<float>(ctx * D::kClubIn, "ctx_sa");
+    mu_ = buf<float>(ctx * L, "club.mu");
+    var_ = buf<float>(ctx * L, "club.var");
+    club_scratch_ = buf<float>(ctx * 2 * L, "club.scratch");
+    grad_head_ = buf<float>(ctx * 2 * L, "club.grad_head");
+    grad_e_ = buf<float>(ctx * L, "encoder.grad_e");
+    z_ = buf<float>(D::kMaxTasks * L, "z");
+    grad_z_ = buf<float>(D::kMaxTasks * L, "grad_z");
+    obs_ = buf<float>(rl * S, "rl.obs");
+    act_ = buf<float>(rl * A, "rl.act");
+    rew_ = buf<float>(rl, "rl.rew");
+    next_obs_ = buf<float>(rl * S, "rl.next_obs");
+    done_ = buf<float>(rl, "rl.done");
+    x_sz_ = buf<float>(rl * (S + L), "x.sz");
+    x_next_z_ = buf<float>(rl * (S + L), "x.next_z");
+    x_saz_ = buf<float>(rl * (S + A + L), "x.saz");
+    x_sanz_ = buf<float>(rl * (S + A + L), "x.sanz");
+    mean_ = buf<float>(rl * A, "pi.mean");
+    log_std_ = buf<float>(rl * A, "pi.log_std");
+    clamped_ = buf<std::uint8_t>(rl * A, "pi.clamped");
+    eps_ = buf<float>(rl * A, "pi.eps");
+    u_ = buf<float>(rl * A, "pi.u");
+    a_new_ = buf<float>(rl * A, "pi.a");
+    log_pi_ = buf<float>(rl, "pi.log_pi");
+    y_ = buf<float>(rl, "q.target");
+    grad_q1_ = buf<float>(rl, "grad.q1");
+    grad_q2_ = buf<float>(rl, "grad.q2");
+    grad_v_ = buf<float>(rl, "grad.v");
+    grad_log_pi_ = buf<float>(rl, "grad.log_pi");
+    grad_x1_ = buf<float>(rl * (S + A + L), "grad.x1");
+    grad_x2_ = buf<float>(rl * (S + A + L), "grad.x2");
+    grad_a_ = buf<float>(rl * A, "grad.a");
+    grad_mean_ = buf<float>(rl * A, "grad.mean");
+    grad_log_std_ = buf<float>(rl * A, "grad.log_std");
+    reg_mean_ = buf<float>(rl * A, "grad.reg_mean");
+    reg_log_std_ = buf<float>(rl * A, "grad.reg_log_std");
+    grad_pout_ = buf<float>(rl * 2 * A, "grad.policy_out");
+    rows_ = buf<std::uint32_t>(std::max<std::size_t>(D::kMaxContext, D::kMaxBatch), "rows");
+    s_obs_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.obs");
+    s_act_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * A, "s.act");
+    s_rew_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)), "s.rew");
+    s_next_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.next");
+    s_done_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)), "s.done");
+  }
+
+  // Partial Fisher-Yates over the training slots with the meta-batch stream (mb_replace = false).
+  void draw_meta_batch(int n_train, int T) noexcept {
+    for (int i = 0; i < n_train; ++i) perm_[i] = i;
+    for (int i = 0; i < T; ++i) {
+      const int j = i + static_cast<int>(rng_tasks_.below(static_cast<std::uint32_t>(n_train - i)));
+      std::swap(perm_[i], perm_[j]);
+      batch_tasks_[i] = perm_[i];
+      batch_task_ids_[i] = perm_[i];
+    }
+  }
+
+  BatchOut sample_into() const noexcept {
+    return BatchOut{s_obs_, s_act_, s_rew_, s_next_, s_done_, rows_};
+  }
+
+  // context rows [s, a, r (, s')] and the CLUB input (s, a) for task slot t
+  void sample_context(const TaskBuffer& buffer, int t, int N) noexcept {
+    buffer.sample(rng_sample_, static_cast<std::size_t>(N), sample_into());
+    for (int j = 0; j < N; ++j) {
+      float* row = ctx_ + (static_cast<std::ptrdiff_t>(t) * N + j) * C;
+      std::memcpy(row, s_obs_ + j * S, sizeof(float) * S);
+      std::memcpy(row + S, s_act_ + j * A, sizeof(float) * A);
+      row[S + A] = s_rew_[j];
+      if constexpr (D::kNextObs) std::memcpy(row + S + A + 1, s_next_ + j * S, sizeof(float) * S);
+      std::memcpy(ctx_sa_ + (static_cast<std::ptrdiff_t>(t) * N + j) * D::kClubIn, row,
+                  sizeof(float) * D::kClubIn);
+    }
+  }
+
+  void sample_rl(const TaskBuffer& buffer, int t, int B) noexcept {
+    buffer.sample(rng_sample_, static_cast<std::size_t>(B), sample_into());
+    const std::ptrdiff_t k0 = static_cast<std::ptrdiff_t>(t) * B;
+    std::memcpy(obs_ + k0 * S, s_obs_, sizeof(float) * B * S);
+    std::memcpy(act_ + k0 * A, s_act_, sizeof(float) * B * A);
+    std::memcpy(rew_ + k0, s_rew_, sizeof(float) * B);
+    std::memcpy(next_obs_ + k0 * S, s_next_, sizeof(float) * B * S);
+    std::memcpy(done_ + k0, s_done_, sizeof(float) * B);
+  }
+
+  // out_t = mean_j e_tj, summed in j order then scaled by 1/N (reference: torch.mean)
+  static void task_means(const float* e, int T, int N, float* out) noexcept {
+    for (int t = 0; t < T; ++t) {
+      float* o = out + t * L;
+      std::fill(o, o + L, 0.0f);
+      for (int j = 0; j < N; ++j) {
+        const float* row = e + (static_cast<std::ptrdiff_t>(t) * N + j) * L;
+        for (int d = 0; d < L; ++d) o[d] += row[d];
+      }
+      const float inv = 1.0f / static_cast<float>(N);
+      for (int d = 0; d < L; ++d) o[d] *= inv;
+    }
+  }
+
+  // [s, z], [s', z], [s, a_b, z] rows, z_t repeated over task t's B rows
+  void build_rl_inputs(int T, int B) noexcept {
+    for (int t = 0; t < T; ++t) {
+      const float* z = z_ + t * L;
+      for (int b = 0; b < B; ++b) {
+        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
+        float* sz = x_sz_ + k * (S + L);
+        std::memcpy(sz, obs_ + k * S, sizeof(float) * S);
+        std::memcpy(sz + S, z, sizeof(float) * L);
+        float* nz = x_next_z_ + k * (S + L);
+        std::memcpy(nz, next_obs_ + k * S, sizeof(float) * S);
+        std::memcpy(nz + S, z, sizeof(float) * L);
+        float* saz = x_saz_ + k * (S + A + L);
+        std::memcpy(saz, obs_ + k * S, sizeof(float) * S);
+        std::memcpy(saz + S, act_ + k * A, sizeof(float) * A);
+        std::memcpy(saz + S + A, z, sizeof(float) * L);
+        float* sanz = x_sanz_ + k * (S + A + L);
+        std::memcpy(sanz, saz, sizeof(float) * (S + A + L));  // a~ is filled in later
+      }
+    }
+  }
+
+  void build_new_action_inputs(int rows) noexcept {
+    for (int k = 0; k < rows; ++k)
+      std::memcpy(x_sanz_ + static_cast<std::ptrdiff_t>(k) * (S + A + L) + S, a_new_ + k * A,
+                  sizeof(float) * A);
+  }
+
+  // the policy's 2A outputs -> mean (A) and log-std clamped to [-20, 0] (A)
+  void split_policy_output(const float* out, int rows) noexcept {
+    for (int k = 0; k < rows; ++k) {
+      for (int i = 0; i < A; ++i) {
+        mean_[k * A + i] = out[k * 2 * A + i];
+        const float raw = out[k * 2 * A + A + i];
+        const float c = std::clamp(raw, kLogStdMin, kLogStdMax);
+        log_std_[k * A + i] = c;
+        clamped_[k * A + i] = c != raw;
+      }
+    }
+  }
+
+  // d L / d policy output: [d mean | d log-std], with no gradient through a clamped log-std
+  void join_policy_grad(int rows) noexcept {
+    for (int k = 0; k < rows; ++k) {
+      for (int i = 0; i < A; ++i) {
+        const int e = k * A + i;
+        grad_pout_[k * 2 * A + i] = grad_mean_[e] + reg_mean_[e];
+        grad_pout_[k * 2 * A + A + i] = clamped_[e] ? 0.0f : grad_log_std_[e] + reg_log_std_[e];
+      }
+    }
+    std::fill(reg_mean_, reg_mean_ + static_cast<std::ptrdiff_t>(rows) * A, 0.0f);
+    std::fill(reg_log_std_, reg_log_std_ + static_cast<std::ptrdiff_t>(rows) * A, 0.0f);
+  }
+
+  void summarize(StepStats& st, int T, int rows, const float* q1, const float* v) const noexcept {
+    double q = 0, vv = 0, lp = 0, m = 0, ls = 0, za = 0;
+    for (int k = 0; k < rows; ++k) {
+      q += q1[k];
+      vv += v[k];
+      lp += log_pi_[k];
+    }
+    for (int i = 0; i < rows * A; ++i) {
+      m += mean_[i];
+      ls += log_std_[i];
+    }
+    for (int i = 0; i < T * L; ++i) za += std::abs(z_[i]);
+    st.q_mean = static_cast<float>(q / rows);
+    st.v_mean = static_cast<float>(vv / rows);
+    st.log_pi_mean = static_cast<float>(lp / rows);
+    st.policy_mean = static_cast<float>(m / (rows * A));
+    st.policy_log_std = static_cast<float>(ls / (rows * A));
+    st.z_mean_abs = static_cast<float>(za / (T * L));
+  }
+
+  config::AlgoConfig cfg_;
+  Arena arena_;
+  Encoder encoder_;
+  ClubNet club_;
+  Policy policy_;
+  QNet q1_, q2_;
+  VNet v_, v_target_;
+  typename Encoder::template Tape<D::kMaxCtxRows> enc_tape_;
+  typename ClubNet::template Tape<D::kMaxCtxRows> club_tape_;
+  typename Policy::template Tape<D::kMaxRlRows> policy_tape_;
+  typename QNet::template Tape<D::kMaxRlRows> q1_tape_, q2_tape_, q1_new_tape_, q2_new_tape_;
+  typename VNet::template Tape<D::kMaxRlRows> v_tape_, v_target_tape_;
+  typename Encoder::template Tape<D::kMaxEvalContext> eval_enc_tape_;
+  typename Policy::template Tape<1> eval_policy_tape_;
+  Rng rng_tasks_, rng_sample_, rng_noise_;
+
+  std::array<int, 1024> perm_{};
+  std::array<int, D::kMaxTasks> batch_tasks_{};
+  std::array<std::int32_t, D::kMaxTasks> batch_task_ids_{};
+  float *ctx_ = nullptr, *ctx_sa_ = nullptr, *mu_ = nullptr, *var_ = nullptr;
+  float *club_scratch_ = nullptr, *grad_head_ = nullptr, *grad_e_ = nullptr;
+  float *z_ = nullptr, *grad_z_ = nullptr;
+  float *obs_ = nullptr, *act_ = nullptr, *rew_ = nullptr, *next_obs_ = nullptr, *done_ = nullptr;
+  float *x_sz_ = nullptr, *x_next_z_ = nullptr, *x_saz_ = nullptr, *x_sanz_ = nullptr;
+  float *mean_ = nullptr, *log_std_ = nullptr, *eps_ = nullptr, *u_ = nullptr, *a_new_ = nullptr;
+  std::uint8_t* clamped_ = nullptr;
+  float *log_pi_ = nullptr, *y_ = nullptr;
+  float *grad_q1_ = nullptr, *grad_q2_ = nullptr, *grad_v_ = nullptr, *grad_log_pi_ = nullptr;
+  float *grad_x1_ = nullptr, *grad_x2_ = nullptr, *grad_a_ = nullptr;
+  float *grad_mean_ = nullptr, *grad_log_std_ = nullptr, *reg_mean_ = nullptr, *reg_log_std_ = nullptr;
+  float* grad_pout_ = nullptr;
+  std::uint32_t* rows_ = nullptr;
+  float *s_obs_ = nullptr, *s_act_ = nullptr, *s_rew_ = nullptr, *s_next_ = nullptr, *s_done_ = nullptr;
+};
+
+}  // namespace csro::meta

@@ -1,0 +1,266 @@
+// Meta-training and meta-testing of one run directory: load the task datasets, train for
+// algo.num_iterations, evaluate the three protocols on the test tasks after every
+// algo.eval_every iterations, checkpoint, and write progress.csv, eval.jsonl and results.json.
+//
+// Durability: a checkpoint (checkpoints/latest.ckpt, written atomically) holds the trainer's
+// full state, the iteration count and the text of progress.csv and eval.jsonl so far. Resuming
+// restores those files from the checkpoint, so a run killed at any moment and resumed ends with
+// the same bytes as an uninterrupted one: training randomness lives in the trainer's RNG streams
+// (saved), and every evaluation run has its own stream keyed by (seed, iteration, task, run).
+// Wall-clock figures go to timing.csv and results.json only, never into the compared files.
+#pragma once
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/config/config.hpp"
+#include "engine/core/atomic_file.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/progress.hpp"
+#include "engine/core/rng.hpp"
+#include "engine/core/thread_pool.hpp"
+#include "engine/csro/trainer.hpp"
+#include "engine/data/checkpoint.hpp"
+#include "engine/data/dataset.hpp"
+#include "engine/eval/protocols.hpp"
+#include "envs/env.hpp"
+
+namespace csro::pipeline {
+
+namespace fs = std::filesystem;
+
+struct TaskSplit {
+  std::vector<int> train, eval;
+};
+
+inline TaskSplit split_tasks(const config::Config& cfg, const std::string& file) {
+  TaskSplit s;
+  s.train.resize(static_cast<std::size_t>(cfg.env.n_train_tasks));
+  s.eval.resize(static_cast<std::size_t>(cfg.env.n_eval_tasks));
+  if (!envs::interpolated_split(cfg.env.n_tasks, cfg.env.n_train_tasks, cfg.env.n_eval_tasks, s.train,
+                                s.eval))
+    throw Error({.file = file, .key = "env.n_eval_tasks",
+                 .expected = "n_train_tasks + n_eval_tasks = n_tasks with every test task index < n_tasks",
+                 .found = fmt::format("{} + {} for {} tasks", cfg.env.n_train_tasks, cfg.env.n_eval_tasks,
+                                      cfg.env.n_tasks)});
+  return s;
+}
+
+inline fs::path dataset_path(const fs::path& run_dir, int task) {
+  return run_dir / "datasets" / fmt::format("task_{:02d}.h5", task);
+}
+
+// The score of one protocol on one task: mean over runs of each run's last-episode return.
+struct TaskScores {
+  int task = 0;
+  float by_protocol[3] = {0, 0, 0};  // indexed by eval::Protocol
+};
+
+struct EvalSummary {
+  std::vector<TaskScores> per_task;
+  float mean[3] = {0, 0, 0};
+  std::string jsonl;  // one line per (task, protocol, run)
+};
+
+inline std::string progress_header() {
+  return "Epoch,Number of train steps total,Average_NpOnlineReturn_all_test_tasks,"
+         "Average_OfflineReturn_all_test_tasks,Average_OnlineReturn_all_test_tasks,QF Loss,VF Loss,"
+         "Policy Loss,Club Model Loss,Club Loss,Z Loss,Q Predictions Mean,V Predictions Mean,"
+         "Log Pis Mean,Policy mu Mean,Policy log std Mean,Z abs Mean\n";
+}
+
+template <class E, class D>
+class MetaRun {
+ public:
+  using Trainer = meta::Trainer<D>;
+
+  MetaRun(const config::Config& cfg, std::string config_file, fs::path run_dir, ThreadPool& pool)
+      : cfg_(cfg), file_(std::move(config_file)), dir_(std::move(run_dir)), pool_(pool),
+        hash_(config::hash_hex(cfg)), split_(split_tasks(cfg, file_)) {
+    Trainer::check_config(cfg_, file_);
+  }
+
+  // Loads every task's dataset (train and test), validating widths, env and config hash.
+  void load_datasets(const std::string& data_hash) {
+    DatasetExpect expect{E::kObsDim, E::kActDim, data_hash, E::kName,
+                         static_cast<std::size_t>(cfg_.data.replay_buffer_size)};
+    for (int t : split_.train) train_.push_back(std::make_unique<TaskBuffer>(load_dataset(dataset_path(dir_, t), expect)));
+    for (int t : split_.eval) eval_.push_back(std::make_unique<TaskBuffer>(load_dataset(dataset_path(dir_, t), expect)));
+  }
+
+  // Trains (resuming from checkpoints/latest.ckpt when it exists) and returns the last evaluation.
+  EvalSummary train_and_evaluate(bool show_progress) {
+    const auto started = std::chrono::steady_clock::now();
+    trainer_ = std::make_unique<Trainer>(cfg_, static_cast<std::uint64_t>(cfg_.util.seed));
+    std::vector<const TaskBuffer*> train;
+    for (const auto& b : train_) train.push_back(b.get());
+
+    int iteration = 0;
+    std::string progress = progress_header(), jsonl;
+    EvalSummary last;
+    const fs::path ckpt = dir_ / "checkpoints" / "latest.ckpt";
+    if (fs::exists(ckpt)) resume(ckpt, iteration, progress, jsonl, last);
+
+    const int iters = cfg_.algo.num_iterations, steps = cfg_.algo.num_train_steps_per_itr;
+    Progress bar("train", static_cast<std::uint64_t>(iters) * steps, show_progress ? stderr : nullptr);
+    std::string timing = "iteration,train_seconds,eval_seconds\n";
+    for (; iteration < iters; ++iteration) {
+      const auto t0 = std::chrono::steady_clock::now();
+      double sums[12] = {};
+      for (int s = 0; s < steps; ++s) {
+        const meta::StepStats st = trainer_->step(pool_, train);
+        const float v[12] = {st.qf_loss, st.vf_loss, st.policy_loss, st.vd_loss, st.club_loss, st.z_loss,
+                             st.q_mean, st.v_mean, st.log_pi_mean, st.policy_mean, st.policy_log_std,
+                             st.z_mean_abs};
+        for (int i = 0; i < 12; ++i) sums[i] += v[i];
+        bar.update(static_cast<std::uint64_t>(iteration) * steps + s + 1,
+                   fmt::format("it {} qf {:.3g}", iteration, st.qf_loss));
+      }
+      const auto t1 = std::chrono::steady_clock::now();
+      const bool eval_now = (iteration + 1) % cfg_.algo.eval_every == 0 || iteration + 1 == iters;
+      if (eval_now) {
+        last = evaluate(iteration);
+        jsonl += last.jsonl;
+      }
+      progress += fmt::format("{},{},{},{},{}", iteration, static_cast<long long>(iteration + 1) * steps,
+                              num(eval_now, last.mean[2]), num(eval_now, last.mean[1]), num(eval_now, last.mean[0]));
+      for (double s : sums) progress += fmt::format(",{}", static_cast<float>(s / steps));
+      progress += "\n";
+      const auto t2 = std::chrono::steady_clock::now();
+      timing += fmt::format("{},{:.3f},{:.3f}\n", iteration, seconds(t0, t1), seconds(t1, t2));
+
+      write_file_atomic(dir_ / "progress.csv", progress);
+      write_file_atomic(dir_ / "eval.jsonl", jsonl);
+      if ((iteration + 1) % cfg_.util.checkpoint_every == 0 || iteration + 1 == iters)
+        checkpoint(ckpt, iteration + 1, progress, jsonl, last);
+    }
+    bar.finish();
+    write_file_atomic(dir_ / "timing.csv", timing);
+    wall_seconds_ = seconds(started, std::chrono::steady_clock::now());
+    return last;
+  }
+
+  double wall_seconds() const { return wall_seconds_; }
+  const std::string& config_hash() const { return hash_; }
+  const TaskSplit& split() const { return split_; }
+  Trainer& trainer() { return *trainer_; }
+
+  // The three protocols on every test task, cfg.algo.num_evals runs each.
+  EvalSummary evaluate(int iteration) {
+    EvalSummary out;
+    E env;
+    eval::Evaluator<E, Trainer> ev(*trainer_, pool_, D::kNextObs);
+    const int tr = cfg_.algo.np_random_steps;
+    const eval::Schedule sched{cfg_.algo.num_steps_per_eval, cfg_.algo.num_exp_traj_eval, tr};
+    for (std::size_t i = 0; i < split_.eval.size(); ++i) {
+      TaskScores ts;
+      ts.task = split_.eval[i];
+      for (eval::Protocol p : eval::kProtocols) {
+        double sum = 0;
+        for (int run = 0; run < cfg_.algo.num_evals; ++run) {
+          const std::uint64_t index = (static_cast<std::uint64_t>(iteration) * 4096 + static_cast<std::uint64_t>(ts.task)) * 64 +
+                                      static_cast<std::uint64_t>(run);
+          Rng rng(static_cast<std::uint64_t>(cfg_.util.seed), fmt::format("eval.{}", eval::protocol_name(p)), index);
+          const eval::RunResult r = ev.run(env, ts.task, p, sched, rng, eval_[i].get());
+          sum += r.score();
+          out.jsonl += jsonl_line(iteration, ts.task, p, run, r);
+        }
+        ts.by_protocol[static_cast<int>(p)] = static_cast<float>(sum / cfg_.algo.num_evals);
+      }
+      out.per_task.push_back(ts);
+    }
+    for (int p = 0; p < 3; ++p) {
+      double s = 0;
+      for (const auto& ts : out.per_task) s += ts.by_protocol[p];
+      out.mean[p] = static_cast<float>(s / static_cast<double>(out.per_task.size()));
+    }
+    return out;
+  }
+
+ private:
+  static double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  }
+  static std::string num(bool have, float v) { return have ? fmt::format("{}", v) : std::string(); }
+
+  static std::string jsonl_line(int iteration, int task, eval::Protocol p, int run, const eval::RunResult& r) {
+    nlohmann::json j;
+    j["iteration"] = iteration;
+    j["task"] = task;
+    j["protocol"] = eval::protocol_name(p);
+    j["run"] = run;
+    j["score"] = r.score();
+    nlohmann::json eps = nlohmann::json::array();
+    for (const auto& ep : r.episodes) eps.push_back({{"return", ep.ret}, {"length", ep.length}, {"z", ep.z}});
+    j["episodes"] = std::move(eps);
+    return j.dump() + "\n";
+  }
+
+  void checkpoint(const fs::path& path, int iterations_done, const std::string& progress, const std::string& jsonl,
+                  const EvalSummary& last) {
+    CheckpointWriter w(hash_);
+    SectionWriter meta;
+    meta.put<std::int64_t>(iterations_done);
+    w.add("meta", meta);
+    trainer_->save_state([&](const std::string& name, const std::vector<std::byte>& bytes) { w.add(name, bytes); });
+    SectionWriter files;
+    files.put_string(progress);
+    files.put_string(jsonl);
+    w.add("files", files);
+    SectionWriter scores;
+    for (const auto& ts : last.per_task) {
+      scores.put<std::int32_t>(ts.task);
+      for (float v : ts.by_protocol) scores.put(v);
+    }
+    w.add("last_eval", scores);
+    fs::create_directories(path.parent_path());
+    w.write(path);
+  }
+
+  void resume(const fs::path& path, int& iteration, std::string& progress, std::string& jsonl, EvalSummary& last) {
+    const Checkpoint c = Checkpoint::read(path, hash_);
+    c.require({"meta", "files", "last_eval"});
+    auto meta = c.reader("meta");
+    iteration = static_cast<int>(meta.template get<std::int64_t>());
+    meta.finish();
+    trainer_->load_state([&](const std::string& name) { return c.section(name); }, path.string());
+    auto files = c.reader("files");
+    progress = files.get_string();
+    jsonl = files.get_string();
+    files.finish();
+    auto scores = c.reader("last_eval");
+    last.per_task.resize(split_.eval.size());
+    for (auto& ts : last.per_task) {
+      ts.task = scores.template get<std::int32_t>();
+      for (float& v : ts.by_protocol) v = scores.template get<float>();
+    }
+    scores.finish();
+    for (int p = 0; p < 3; ++p) {
+      double s = 0;
+      for (const auto& ts : last.per_task) s += ts.by_protocol[p];
+      last.mean[p] = last.per_task.empty() ? 0.0f : static_cast<float>(s / static_cast<double>(last.per_task.size()));
+    }
+    // the files as they were at the checkpoint (a kill may have left newer rows behind)
+    write_file_atomic(dir_ / "progress.csv", progress);
+    write_file_atomic(dir_ / "eval.jsonl", jsonl);
+  }
+
+  config::Config cfg_;
+  std::string file_;
+  fs::path dir_;
+  ThreadPool& pool_;
+  std::string hash_;
+  TaskSplit split_;
+  std::vector<std::unique_ptr<TaskBuffer>> train_, eval_;
+  std::unique_ptr<Trainer> trainer_;
+  double wall_seconds_ = 0;
+};
+
+}  // namespace csro::pipeline

@@ -1,0 +1,97 @@
+// Each CSRO loss against a fixture worked out by hand (the arithmetic is in the comments).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "engine/csro/losses.hpp"
+
+namespace L = csro::losses;
+
+TEST_SUITE("unit") {
+  TEST_CASE("loss fixture: Q target y = scale r + (1 - d) gamma V_targ(s' z)") {
+    const float r[] = {1.0f, -2.0f}, d[] = {0.0f, 1.0f}, vt[] = {10.0f, 10.0f};
+    float y[2];
+    L::q_target(2, r, d, vt, 100.0f, 0.9f, y);
+    CHECK(y[0] == doctest::Approx(109.0f));  // 100 * 1 + 0.9 * 10
+    CHECK(y[1] == doctest::Approx(-200.0f));  // terminal: no bootstrap
+  }
+
+  TEST_CASE("loss fixture: twin Q is the sum of two mean squared errors") {
+    const float q1[] = {1, 2}, q2[] = {0, 4}, y[] = {1, 1};
+    float g1[2], g2[2];
+    // mean(0^2, 1^2) + mean((-1)^2, 3^2) = 0.5 + 5
+    CHECK(L::twin_q(2, q1, q2, y, g1, g2) == doctest::Approx(5.5f));
+    CHECK(g1[0] == 0.0f);
+    CHECK(g1[1] == doctest::Approx(1.0f));  // 2 * d / rows
+    CHECK(g2[0] == doctest::Approx(-1.0f));
+    CHECK(g2[1] == doctest::Approx(3.0f));
+  }
+
+  TEST_CASE("loss fixture: V regresses on min Q minus log pi") {
+    const float v[] = {1, 0}, q1[] = {2, 5}, q2[] = {3, 1}, lp[] = {0.5f, -1.0f};
+    float g[2];
+    // v_hat = (2 - 0.5, 1 + 1) = (1.5, 2); d = (-0.5, -2); mean d^2 = 2.125
+    CHECK(L::value(2, v, q1, q2, lp, true, g) == doctest::Approx(2.125f));
+    CHECK(g[0] == doctest::Approx(-0.5f));
+    CHECK(g[1] == doctest::Approx(-2.0f));
+    // without the entropy term v_hat = (2, 1): d = (-1, -1)
+    CHECK(L::value(2, v, q1, q2, lp, false, g) == doctest::Approx(1.0f));
+  }
+
+  TEST_CASE("loss fixture: policy loss log pi - min Q plus the mean and log-std regularisers") {
+    const float lp[] = {0.5f, -1.0f}, q1[] = {2, 5}, q2[] = {3, 1};
+    const float mean[] = {1, -2}, log_std[] = {0, -1};
+    float glp[2], gq1[2], gq2[2], gm[2] = {0, 0}, gs[2] = {0, 0};
+    // mean(0.5 - 2, -1 - 1) = -1.75; reg = 1e-3 * (1 + 4) / 2 + 1e-3 * (0 + 1) / 2 = 3e-3
+    const float loss = L::policy(2, 1, lp, q1, q2, mean, log_std, 1e-3f, 1e-3f, glp, gq1, gq2, gm, gs);
+    CHECK(loss == doctest::Approx(-1.747f));
+    CHECK(glp[0] == doctest::Approx(0.5f));
+    CHECK(gq1[0] == doctest::Approx(-0.5f));  // row 0: Q1 is the min
+    CHECK(gq2[0] == 0.0f);
+    CHECK(gq1[1] == 0.0f);  // row 1: Q2 is the min
+    CHECK(gq2[1] == doctest::Approx(-0.5f));
+    CHECK(gm[0] == doctest::Approx(1e-3f));   // 2 * 1e-3 * mu / count
+    CHECK(gm[1] == doctest::Approx(-2e-3f));
+    CHECK(gs[1] == doctest::Approx(-1e-3f));
+  }
+
+  TEST_CASE("loss fixture: FOCAL distance metric on two different tasks") {
+    const float z[] = {0.0f, 1.0f};
+    const std::int32_t ids[] = {3, 7};
+    float g[2];
+    // m = 1, NEG = 1 / 1.1, loss = 10 * NEG / (1 + 1e-3)
+    const float loss = L::focal_distance_metric(2, 1, z, ids, 10.0f, g);
+    CHECK(loss == doctest::Approx(10.0 / 1.1 / 1.001).epsilon(1e-5));
+    // d/dz0 = 10 / 1.001 * (-1 / 1.1^2) * 2 (z0 - z1) = +16.512...
+    CHECK(g[0] == doctest::Approx(10.0 / 1.001 * 2.0 / (1.1 * 1.1)).epsilon(1e-5));
+    CHECK(g[1] == doctest::Approx(-g[0]));
+  }
+
+  TEST_CASE("loss fixture: CLUB upper bound with negatives inside one task") {
+    // e = (0, 1), mu = (0, 0.5), var = (1, 0.5)
+    // pos = mean_j (e_j - mu_j)^2 / var_j = (0 + 0.25 / 0.5) / 2 = 0.25
+    // neg = mean_ij (e_j - mu_i)^2 / var_i = (0 + 1 + 0.5 + 0.5) / 4 = 0.5
+    const float e[] = {0.0f, 1.0f}, mu[] = {0.0f, 0.5f}, var[] = {1.0f, 0.5f};
+    float g[2];
+    const float loss = L::club_upper_bound(1, 2, 1, e, mu, var, 25.0f, g);
+    CHECK(loss == doctest::Approx(25.0f * 0.25f));
+    // d/de_0 = 25 * (0 + (1/4) (0 + 2 (0 - 0.5) / 0.5)) = -12.5;  d/de_1 = 25 * (-1 + 1) = 0
+    CHECK(g[0] == doctest::Approx(-12.5f));
+    CHECK(g[1] == doctest::Approx(0.0f).epsilon(1e-6));
+  }
+
+  TEST_CASE("loss fixture: variational fit is the Gaussian NLL through the tanh-softplus head") {
+    // e = 0.5, head = (0.2, 0): mu = 0.2, var = softplus(0) = ln 2
+    // nll = 0.09 / (2 ln 2) + ln(ln 2) / 2 = -0.1183351
+    const float e[] = {0.5f}, head[] = {0.2f, 0.0f};
+    float mu[1], var[1], scratch[2], g[2];
+    const float loss = L::variational_fit(1, 1, e, head, 10.0f, mu, var, scratch, g);
+    CHECK(mu[0] == doctest::Approx(0.2f));
+    CHECK(var[0] == doctest::Approx(std::log(2.0f)));
+    CHECK(loss == doctest::Approx(-1.183351f).epsilon(1e-5));
+    // d/dmu = -10 (e - mu) / var = -4.32809;  d/dhead_var = 10 (-(e-mu)^2 / (2 var^2) + 1/(2 var)) sigmoid(0)
+    CHECK(g[0] == doctest::Approx(-4.32809f).epsilon(1e-5));
+    CHECK(g[1] == doctest::Approx(3.13843f).epsilon(1e-5));
+  }
+}

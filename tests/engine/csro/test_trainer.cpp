@@ -1,0 +1,181 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/config/config.hpp"
+#include "engine/core/rng.hpp"
+#include "engine/csro/trainer.hpp"
+#include "engine/eval/protocols.hpp"
+#include "envs/point_robot/point_robot.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace {
+
+using TinyDims = csro::meta::Dims<2, 2, 20, false, 4, 32, 16>;
+using Tiny = csro::meta::Trainer<TinyDims>;
+
+csro::config::Config tiny_config(const std::string& algo = "csro") {
+  auto cfg = csro::config::defaults();
+  cfg.env.name = "point_robot";
+  cfg.env.n_tasks = 40;
+  cfg.env.n_train_tasks = 30;
+  cfg.env.n_eval_tasks = 10;
+  cfg.algo.name = algo;
+  cfg.algo.use_brac = false;
+  cfg.algo.use_club = algo == "csro";
+  cfg.algo.meta_batch = 4;
+  cfg.algo.embedding_batch_size = 32;
+  cfg.algo.batch_size = 16;
+  cfg.algo.discount = 0.9;
+  cfg.algo.reward_scale = 100;
+  cfg.algo.latent_size = 20;
+  return cfg;
+}
+
+// Random-action point-robot transitions for each of n tasks.
+std::vector<std::unique_ptr<csro::TaskBuffer>> random_buffers(int n, int episodes) {
+  std::vector<std::unique_ptr<csro::TaskBuffer>> out;
+  csro::envs::PointRobot env(40);
+  for (int task = 0; task < n; ++task) {
+    csro::Rng rng(99, "test.data", static_cast<std::uint64_t>(task));
+    std::vector<float> obs, act, rew, next;
+    std::vector<std::uint8_t> term, tout;
+    std::vector<std::int32_t> step;
+    env.set_task(task);
+    for (int ep = 0; ep < episodes; ++ep) {
+      auto o = env.reset({nullptr, nullptr});
+      for (int t = 0; t < 20; ++t) {
+        csro::envs::PointRobot::Act a(rng.uniform(-1, 1), rng.uniform(-1, 1));
+        const auto r = env.step(a);
+        obs.insert(obs.end(), o.data(), o.data() + 2);
+        act.insert(act.end(), a.data(), a.data() + 2);
+        rew.push_back(r.reward);
+        next.insert(next.end(), r.obs.data(), r.obs.data() + 2);
+        term.push_back(t == 19);
+        tout.push_back(t == 19);
+        step.push_back(0);
+        o = r.obs;
+      }
+    }
+    csro::DatasetInfo info;
+    info.env_name = "point_robot";
+    info.task_index = task;
+    info.obs_dim = 2;
+    info.act_dim = 2;
+    out.push_back(std::make_unique<csro::TaskBuffer>(
+        info, csro::TransitionArrays{obs, act, rew, next, term, tout, step}, "test"));
+  }
+  return out;
+}
+
+std::vector<const csro::TaskBuffer*> ptrs(const std::vector<std::unique_ptr<csro::TaskBuffer>>& v) {
+  std::vector<const csro::TaskBuffer*> out;
+  for (const auto& b : v) out.push_back(b.get());
+  return out;
+}
+
+std::map<std::string, std::vector<std::byte>> state_of(const Tiny& t) {
+  std::map<std::string, std::vector<std::byte>> out;
+  t.save_state([&](const std::string& name, const std::vector<std::byte>& bytes) { out[name] = bytes; });
+  return out;
+}
+
+}  // namespace
+
+TEST_SUITE("unit") {
+  TEST_CASE("csro trainer: steps give finite losses and the config checks name the key") {
+    const auto data = random_buffers(30, 3);
+    const auto train = ptrs(data);
+    auto cfg = tiny_config();
+    Tiny::check_config(cfg, "tiny.toml");
+    csro::ThreadPool pool(2);
+    Tiny trainer(cfg, 1);
+    for (int i = 0; i < 5; ++i) {
+      const auto st = trainer.step(pool, train);
+      CHECK(std::isfinite(st.qf_loss));
+      CHECK(std::isfinite(st.vf_loss));
+      CHECK(std::isfinite(st.policy_loss));
+      CHECK(std::isfinite(st.vd_loss));
+      CHECK(std::isfinite(st.club_loss));
+      CHECK(st.z_loss > 0.0f);
+    }
+    cfg.algo.latent_size = 21;
+    try {
+      Tiny::check_config(cfg, "tiny.toml");
+      FAIL("a latent size the build does not have must be refused");
+    } catch (const csro::Error& e) {
+      CHECK(std::string(e.what()).find("algo.latent_size") != std::string::npos);
+      CHECK(std::string(e.what()).find("tiny.toml") != std::string::npos);
+    }
+  }
+
+  TEST_CASE("csro trainer: identical state bytes with 1 and 2 threads") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    const auto cfg = tiny_config();
+    std::map<std::string, std::vector<std::byte>> states[2];
+    for (int threads = 1; threads <= 2; ++threads) {
+      csro::ThreadPool pool(threads);
+      Tiny trainer(cfg, 5);
+      for (int i = 0; i < 8; ++i) trainer.step(pool, train);
+      states[threads - 1] = state_of(trainer);
+    }
+    REQUIRE(states[0].size() == states[1].size());
+    for (const auto& [name, bytes] : states[0]) {
+      CAPTURE(name);
+      CHECK(bytes == states[1][name]);
+    }
+  }
+
+  TEST_CASE("csro trainer: no heap allocation per training step after set-up") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    csro::ThreadPool pool(2);
+    Tiny trainer(tiny_config(), 2);
+    trainer.step(pool, train);  // warm-up
+    csro::test::AllocationCount count;
+    for (int i = 0; i < 10; ++i) trainer.step(pool, train);
+    CHECK(count.delta() == 0);
+  }
+
+  TEST_CASE("csro trainer: FOCAL is the same trainer without the CLUB terms") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    csro::ThreadPool pool(1);
+    Tiny focal(tiny_config("focal"), 3);
+    const auto st = focal.step(pool, train);
+    CHECK(st.vd_loss == 0.0f);
+    CHECK(st.club_loss == 0.0f);
+    CHECK(st.z_loss > 0.0f);
+  }
+
+  TEST_CASE("meta-test protocols: episode counts and scores follow the reference schedules") {
+    const auto data = random_buffers(40, 2);
+    csro::ThreadPool pool(1);
+    Tiny trainer(tiny_config(), 4);
+    csro::eval::Evaluator<csro::envs::PointRobot, Tiny> ev(trainer, pool, false);
+    csro::envs::PointRobot env(40);
+    const csro::eval::Schedule sched{400, 1, 200};
+    csro::Rng rng(1, "test.eval", 0);
+    // point: 20 episodes of 20 steps for every protocol (spec 5.2-5.4)
+    for (auto p : csro::eval::kProtocols) {
+      CAPTURE(csro::eval::protocol_name(p));
+      const auto run = ev.run(env, 6, p, sched, rng, data[6].get());
+      CHECK(run.episodes.size() == 20);
+      for (const auto& ep : run.episodes) CHECK(ep.length == 20);
+      CHECK(run.score() == run.episodes.back().ret);
+      CHECK(run.score() < 0.0f);
+      // the first episode is played with the prior z = 0 in the online protocols
+      if (p != csro::eval::Protocol::offline) {
+        for (float zd : run.episodes.front().z) CHECK(zd == 0.0f);
+        bool nonzero = false;
+        for (float zd : run.episodes.back().z) nonzero = nonzero || zd != 0.0f;
+        CHECK(nonzero);
+      }
+    }
+  }
+}
