@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace csro {
 
@@ -36,13 +37,12 @@ std::string Progress::line(std::uint64_t done, double elapsed, std::string_view 
   if (interactive_) {
     constexpr int kWidth = 24;
     const int filled = static_cast<int>(frac * kWidth);
-    bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
-          std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] ";
+    bar = fmt::format("[{:#<{}}{:.<{}}] ", "", filled, "", kWidth - filled);
   }
   std::string out = fmt::format("{} {}{:5.1f}% {}/{} {:.1f}/s elapsed {} eta {}", stage_, bar,
                                 100.0 * frac, done, total_, rate, format_duration(elapsed),
                                 format_duration(eta));
-  if (!note.empty()) out += fmt::format(" | {}", note);
+  if (!note.empty()) fmt::format_to(std::back_inserter(out), " | {}", note);
   return out;
 }
 

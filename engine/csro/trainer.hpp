@@ -320,10 +320,8 @@ class Trainer {
     std::vector<std::byte> vt;
     v_target_.save_params(vt);
     put("v_target.params", vt);
-    std::vector<std::byte> r(3 * sizeof(Rng::State));
-    std::memcpy(r.data(), &rng_tasks_.state(), sizeof(Rng::State));
-    std::memcpy(r.data() + sizeof(Rng::State), &rng_sample_.state(), sizeof(Rng::State));
-    std::memcpy(r.data() + 2 * sizeof(Rng::State), &rng_noise_.state(), sizeof(Rng::State));
+    std::vector<std::byte> r;
+    for (const Rng* g : {&rng_tasks_, &rng_sample_, &rng_noise_}) append_rng(r, g->state());
     put("rng", r);
   }
   template <class Get>
@@ -340,14 +338,12 @@ class Trainer {
     net("v", v_);
     v_target_.load_params(get("v_target.params"), source);
     const std::span<const std::byte> r = get("rng");
-    if (r.size() != 3 * sizeof(Rng::State))
-      throw Error({.file = source, .key = "rng", .expected = std::to_string(3 * sizeof(Rng::State)) + " bytes",
+    if (r.size() != 3 * kRngStateBytes)
+      throw Error({.file = source, .key = "rng", .expected = std::to_string(3 * kRngStateBytes) + " bytes",
                    .found = std::to_string(r.size()) + " bytes"});
-    Rng::State s[3];
-    std::memcpy(s, r.data(), sizeof s);
-    rng_tasks_ = Rng(s[0]);
-    rng_sample_ = Rng(s[1]);
-    rng_noise_ = Rng(s[2]);
+    rng_tasks_ = Rng(read_rng(r.subspan(0, kRngStateBytes)));
+    rng_sample_ = Rng(read_rng(r.subspan(kRngStateBytes, kRngStateBytes)));
+    rng_noise_ = Rng(read_rng(r.subspan(2 * kRngStateBytes, kRngStateBytes)));
   }
 
   const Arena& arena() const noexcept { return arena_; }
@@ -357,6 +353,30 @@ class Trainer {
   const float* last_z() const noexcept { return z_; }
 
  private:
+  // Rng::State field by field (its padding bytes must not reach a file)
+  static constexpr std::size_t kRngStateBytes = 2 * 4 + 2 * 8 + 4 * 4 + 4 + 4 + 4;
+  static void append_rng(std::vector<std::byte>& out, const Rng::State& s) {
+    auto put = [&](const auto& v) {
+      const auto* p = reinterpret_cast<const std::byte*>(&v);
+      out.insert(out.end(), p, p + sizeof v);
+    };
+    put(s.key[0]), put(s.key[1]), put(s.block), put(s.index);
+    for (auto w : s.buffer) put(w);
+    put(s.used), put(s.has_spare), put(s.spare_normal);
+  }
+  static Rng::State read_rng(std::span<const std::byte> in) {
+    Rng::State s{};
+    std::size_t pos = 0;
+    auto get = [&](auto& v) {
+      std::memcpy(&v, in.data() + pos, sizeof v);
+      pos += sizeof v;
+    };
+    get(s.key[0]), get(s.key[1]), get(s.block), get(s.index);
+    for (auto& w : s.buffer) get(w);
+    get(s.used), get(s.has_spare), get(s.spare_normal);
+    return s;
+  }
+
   static nn::AdamConfig adam(double lr) {
     nn::AdamConfig c;
     c.lr = lr;

@@ -1,0 +1,48 @@
+// Content hashes for durability and determinism checks.
+//
+// FNV-1a 64 is the checkpoint checksum: cheap, and every single-byte change alters it (each step
+// is a bijection of the state). SHA-256 (FIPS 180-4, written out in hash.cpp) names a file's
+// bytes in determinism tests and run manifests, where a collision-resistant digest is wanted.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+
+namespace csro {
+
+inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ull;
+
+// FNV-1a 64 of bytes; pass a previous result as `state` to hash in pieces.
+std::uint64_t fnv1a64(std::span<const std::byte> bytes,
+                      std::uint64_t state = kFnv1a64Offset) noexcept;
+
+// Incremental SHA-256.
+class Sha256 {
+ public:
+  Sha256() noexcept;
+  void update(std::span<const std::byte> bytes) noexcept;
+  // The digest; the object must not be updated afterwards.
+  std::array<std::uint8_t, 32> finish() noexcept;
+
+ private:
+  void compress(const std::uint8_t* block) noexcept;
+
+  std::array<std::uint32_t, 8> h_;
+  std::array<std::uint8_t, 64> block_;
+  std::size_t used_ = 0;     // bytes waiting in block_
+  std::uint64_t total_ = 0;  // message length in bytes
+};
+
+// Lowercase hex of the SHA-256 of bytes.
+std::string sha256_hex(std::span<const std::byte> bytes);
+// Lowercase hex of the SHA-256 of a file's contents; throws csro::Error naming the path when it
+// cannot be read.
+std::string sha256_file(const std::filesystem::path& path);
+// FNV-1a 64 of a file's contents; throws csro::Error like sha256_file.
+std::uint64_t fnv1a64_file(const std::filesystem::path& path);
+
+}  // namespace csro

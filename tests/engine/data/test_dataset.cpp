@@ -1,0 +1,528 @@
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <span>
+#include <string>
+#include <sys/stat.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include <doctest/doctest.h>
+#include <hdf5.h>
+
+#include "engine/core/error.hpp"
+#include "engine/core/rng.hpp"
+#include "engine/data/dataset.hpp"
+#include "engine/data/hash.hpp"
+#include "tests/engine/data/error_text.hpp"
+#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+using csro::DatasetBuilder;
+using csro::DatasetExpect;
+using csro::DatasetInfo;
+using csro::TaskBuffer;
+using csro::test::catch_error;
+
+namespace {
+
+constexpr int kS = 2;  // point robot sizes
+constexpr int kA = 2;
+
+DatasetInfo point_info() {
+  DatasetInfo info;
+  info.env_name = "point_robot";
+  info.task_index = 3;
+  info.task_params = {0.5f, 0.8660254f};  // the goal
+  info.obs_dim = kS;
+  info.act_dim = kA;
+  info.config_hash = "cfg-0f1e2d";
+  return info;
+}
+
+// value of field f, row i, column j: distinct everywhere so a mix-up shows
+float value(int f, std::size_t i, std::size_t j) {
+  return static_cast<float>(f) * 1000.0f + static_cast<float>(i) + 0.125f * static_cast<float>(j);
+}
+
+// three trajectories: 5 steps (early end), 4 steps (time limit), 3 steps (time limit)
+DatasetBuilder point_builder(const DatasetInfo& info = point_info()) {
+  DatasetBuilder b(info);
+  std::size_t row = 0;
+  const int lengths[3] = {5, 4, 3};
+  for (int t = 0; t < 3; ++t) {
+    for (int k = 0; k < lengths[t]; ++k, ++row) {
+      std::vector<float> obs(static_cast<std::size_t>(info.obs_dim)),
+          act(static_cast<std::size_t>(info.act_dim));
+      std::vector<float> next(obs.size());
+      for (std::size_t j = 0; j < obs.size(); ++j) {
+        obs[j] = value(0, row, j);
+        next[j] = value(3, row, j);
+      }
+      for (std::size_t j = 0; j < act.size(); ++j) act[j] = value(1, row, j);
+      b.add(obs, act, value(2, row, 0), next, 2000 + 200 * t);
+    }
+    b.end_trajectory(/*time_limit=*/t > 0);
+  }
+  return b;
+}
+
+DatasetExpect point_expect() {
+  DatasetExpect e;
+  e.obs_dim = kS;
+  e.act_dim = kA;
+  return e;
+}
+
+// ---- HDF5 surgery: make bad files on purpose ------------------------------------------------
+
+class H5File {
+ public:
+  explicit H5File(const std::filesystem::path& p) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    id_ = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(id_ >= 0);
+  }
+  ~H5File() { H5Fclose(id_); }
+  hid_t id() const { return id_; }
+
+ private:
+  hid_t id_;
+};
+
+void delete_key(const std::filesystem::path& p, const char* key) {
+  H5File f(p);
+  REQUIRE(H5Ldelete(f.id(), key, H5P_DEFAULT) >= 0);
+}
+
+// replaces `key` with a new dataset of the given type and shape (mem type = file type)
+void replace_key(const std::filesystem::path& p, const char* key, hid_t type, int rank,
+                 const hsize_t* dims, const void* data) {
+  H5File f(p);
+  if (H5Lexists(f.id(), key, H5P_DEFAULT) > 0) REQUIRE(H5Ldelete(f.id(), key, H5P_DEFAULT) >= 0);
+  const hid_t space = H5Screate_simple(rank, dims, nullptr);
+  const hid_t d = H5Dcreate2(f.id(), key, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  REQUIRE(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+  H5Dclose(d);
+  H5Sclose(space);
+}
+
+// overwrites one float of an existing float32 dataset in place
+void poke_float(const std::filesystem::path& p, const char* key, hsize_t row, hsize_t col,
+                float v) {
+  H5File f(p);
+  const hid_t d = H5Dopen2(f.id(), key, H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t space = H5Dget_space(d);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  const hsize_t start[2] = {row, col};
+  const hsize_t count[2] = {1, 1};
+  H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hid_t mem = H5Screate_simple(rank, count, nullptr);
+  REQUIRE(H5Dwrite(d, H5T_NATIVE_FLOAT, mem, space, H5P_DEFAULT, &v) >= 0);
+  H5Sclose(mem);
+  H5Sclose(space);
+  H5Dclose(d);
+}
+
+std::string dataset_type(const std::filesystem::path& p, const char* key) {
+  H5File f(p);
+  const hid_t d = H5Dopen2(f.id(), key, H5P_DEFAULT);
+  const hid_t t = H5Dget_type(d);
+  std::string s = H5Tequal(t, H5T_IEEE_F32LE) > 0  ? "f32le"
+                  : H5Tequal(t, H5T_STD_U8LE) > 0  ? "u8"
+                  : H5Tequal(t, H5T_STD_I32LE) > 0 ? "i32le"
+                                                   : "other";
+  H5Tclose(t);
+  H5Dclose(d);
+  return s;
+}
+
+}  // namespace
+
+TEST_SUITE("unit") {
+  TEST_CASE("dataset: round trip of values - flags and attributes") {
+    csro::test::TempDir dir("ds-roundtrip");
+    const auto path = dir / "task3.h5";
+    const DatasetBuilder b = point_builder();
+    REQUIRE(b.size() == 12);
+    b.write(path);
+    CHECK(dir.entries() == std::vector<std::string>{"task3.h5"});  // no "task3.h5.tmp"
+
+    DatasetExpect expect = point_expect();
+    expect.config_hash = "cfg-0f1e2d";
+    expect.env_name = "point_robot";
+    const TaskBuffer buf = csro::load_dataset(path, expect);
+    REQUIRE(buf.size() == 12);
+    CHECK(buf.obs_dim() == 2);
+    CHECK(buf.act_dim() == 2);
+    const DatasetInfo& info = buf.info();
+    CHECK(info.env_name == "point_robot");
+    CHECK(info.task_index == 3);
+    CHECK(info.task_params == std::vector<float>{0.5f, 0.8660254f});
+    CHECK(info.config_hash == "cfg-0f1e2d");
+    CHECK(info.format_version == csro::kDatasetFormatVersion);
+
+    const auto d = buf.arrays();
+    for (std::size_t i = 0; i < 12; ++i) {
+      CAPTURE(i);
+      for (std::size_t j = 0; j < 2; ++j) {
+        REQUIRE(d.observations[i * 2 + j] == value(0, i, j));
+        REQUIRE(d.actions[i * 2 + j] == value(1, i, j));
+        REQUIRE(d.next_observations[i * 2 + j] == value(3, i, j));
+      }
+      REQUIRE(d.rewards[i] == value(2, i, 0));
+    }
+    // spec 7.2: terminal on the last transition of every trajectory, time-limit ends included
+    const std::vector<std::uint8_t> terminals(d.terminals.begin(), d.terminals.end());
+    const std::vector<std::uint8_t> timeouts(d.timeouts.begin(), d.timeouts.end());
+    CHECK(terminals == std::vector<std::uint8_t>{0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1});
+    CHECK(timeouts == std::vector<std::uint8_t>{0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 1});
+    CHECK(d.behavior_step[0] == 2000);
+    CHECK(d.behavior_step[5] == 2200);
+    CHECK(d.behavior_step[11] == 2400);
+
+    // the D4RL key names with the documented dtypes, readable by h5py
+    CHECK(dataset_type(path, "observations") == "f32le");
+    CHECK(dataset_type(path, "rewards") == "f32le");
+    CHECK(dataset_type(path, "terminals") == "u8");
+    CHECK(dataset_type(path, "timeouts") == "u8");
+    CHECK(dataset_type(path, "behavior_step") == "i32le");
+
+    const DatasetInfo peek = csro::read_dataset_info(path);
+    CHECK(peek.task_index == 3);
+    CHECK(peek.obs_dim == 2);
+  }
+
+  TEST_CASE("dataset: whole-array writer - empty task params and max_rows keeps the last rows") {
+    csro::test::TempDir dir("ds-arrays");
+    DatasetInfo info = point_info();
+    info.task_params.clear();
+    const DatasetBuilder b = point_builder(info);
+    csro::write_dataset(dir / "a.h5", info, b.arrays());
+    DatasetExpect expect = point_expect();
+    expect.max_rows = 5;
+    const TaskBuffer buf = csro::load_dataset(dir / "a.h5", expect);
+    CHECK(buf.info().task_params.empty());
+    REQUIRE(buf.size() == 5);
+    // rows 7..11 of the file
+    CHECK(buf.arrays().rewards[0] == value(2, 7, 0));
+    CHECK(buf.arrays().observations[9] == value(0, 11, 1));
+    CHECK(buf.arrays().terminals[4] == 1);
+  }
+
+  TEST_CASE("dataset: the same data gives the same file bytes") {
+    csro::test::TempDir dir("ds-bytes");
+    point_builder().write(dir / "a.h5");
+    // HDF5 stamps object headers with the time unless told not to: cross a second boundary
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    point_builder().write(dir / "b.h5");
+    CHECK(csro::sha256_file(dir / "a.h5") == csro::sha256_file(dir / "b.h5"));
+  }
+
+  TEST_CASE("dataset: missing file and non-HDF5 file") {
+    csro::test::TempDir dir("ds-missing");
+    const auto missing = dir / "none.h5";
+    auto e = catch_error([&] { (void)csro::load_dataset(missing, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has(missing.string()));
+    CHECK(e.has("does not exist"));
+
+    csro::test::write_bytes(dir / "text.h5", std::string(4096, 'x'));
+    e = catch_error([&] { (void)csro::load_dataset(dir / "text.h5", point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("not an HDF5 file"));
+  }
+
+  TEST_CASE("dataset: a truncated file is refused by name") {
+    csro::test::TempDir dir("ds-truncated");
+    const auto path = dir / "t.h5";
+    point_builder().write(path);
+    const std::string bytes = csro::test::read_bytes(path);
+    csro::test::write_bytes(path, bytes.substr(0, bytes.size() / 2));
+    const auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.thrown);
+    CHECK(e.has(path.string()));
+    CHECK(e.has("truncated or corrupt"));
+  }
+
+  TEST_CASE("dataset: wrong observation width names the key and both widths") {
+    csro::test::TempDir dir("ds-width");
+    DatasetInfo info = point_info();
+    info.obs_dim = 3;
+    point_builder(info).write(dir / "w.h5");
+    const auto e = catch_error([&] { (void)csro::load_dataset(dir / "w.h5", point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has((dir / "w.h5").string()));
+    CHECK(e.has("'observations'"));
+    CHECK(e.has("expected 2 columns (obs_dim), found 3"));
+  }
+
+  TEST_CASE("dataset: NaN in rewards and inf in observations name the key and the first bad row") {
+    csro::test::TempDir dir("ds-nan");
+    const auto path = dir / "n.h5";
+    point_builder().write(path);
+    poke_float(path, "rewards", 7, 0, std::numeric_limits<float>::quiet_NaN());
+    poke_float(path, "rewards", 9, 0, std::numeric_limits<float>::quiet_NaN());
+    auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'rewards'"));
+    CHECK(e.has("non-finite value at row 7"));
+
+    point_builder().write(path);
+    poke_float(path, "next_observations", 4, 1, -std::numeric_limits<float>::infinity());
+    e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'next_observations'"));
+    CHECK(e.has("row 4, column 1"));
+  }
+
+  TEST_CASE("dataset: missing key - length mismatch - wrong dtype - wrong rank") {
+    csro::test::TempDir dir("ds-keys");
+    const auto path = dir / "k.h5";
+
+    point_builder().write(path);
+    delete_key(path, "next_observations");
+    auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'next_observations'"));
+    CHECK(e.has("missing key"));
+
+    point_builder().write(path);
+    {
+      const std::vector<float> short_actions(11 * kA, 0.0f);
+      const hsize_t dims[2] = {11, kA};
+      replace_key(path, "actions", H5T_NATIVE_FLOAT, 2, dims, short_actions.data());
+    }
+    e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'actions'"));
+    CHECK(e.has("length mismatch"));
+    CHECK(e.has("expected 12 rows (as in 'observations'), found 11"));
+
+    point_builder().write(path);
+    {
+      const std::vector<double> wide(12, 1.0);
+      const hsize_t dims[1] = {12};
+      replace_key(path, "rewards", H5T_NATIVE_DOUBLE, 1, dims, wide.data());
+    }
+    e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'rewards'"));
+    CHECK(e.has("wrong dtype"));
+    CHECK(e.has("expected float32, found float64"));
+
+    point_builder().write(path);
+    {
+      const std::vector<float> column(12, 1.0f);
+      const hsize_t dims[2] = {12, 1};
+      replace_key(path, "rewards", H5T_NATIVE_FLOAT, 2, dims, column.data());
+    }
+    e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'rewards'"));
+    CHECK(e.has("expected rank 1 (N), found rank 2"));
+
+    point_builder().write(path);
+    {
+      std::vector<std::uint8_t> flags(12, 0);
+      flags[3] = 2;
+      flags[11] = 1;
+      const hsize_t dims[1] = {12};
+      replace_key(path, "terminals", H5T_NATIVE_UINT8, 1, dims, flags.data());
+    }
+    e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'terminals'"));
+    CHECK(e.has("row 3"));
+  }
+
+  TEST_CASE("dataset: config hash and env name mismatches") {
+    csro::test::TempDir dir("ds-hash");
+    const auto path = dir / "h.h5";
+    point_builder().write(path);
+    DatasetExpect expect = point_expect();
+    expect.config_hash = "cfg-999999";
+    auto e = catch_error([&] { (void)csro::load_dataset(path, expect); });
+    CAPTURE(e.text);
+    CHECK(e.has(path.string()));
+    CHECK(e.has("written by config hash cfg-0f1e2d, this run has cfg-999999"));
+    expect = point_expect();
+    expect.env_name = "cheetah_vel";
+    e = catch_error([&] { (void)csro::load_dataset(path, expect); });
+    CAPTURE(e.text);
+    CHECK(e.has("'env_name'"));
+    CHECK(e.has("expected cheetah_vel, found point_robot"));
+  }
+
+  TEST_CASE("dataset: attributes written the h5py way are read too") {
+    // h5py stores Python ints as int64 and numpy bytes as fixed-length strings
+    csro::test::TempDir dir("ds-h5py");
+    const auto path = dir / "p.h5";
+    point_builder().write(path);
+    {
+      H5File f(path);
+      REQUIRE(H5Adelete(f.id(), "task_index") >= 0);
+      REQUIRE(H5Adelete(f.id(), "env_name") >= 0);
+      const hid_t scalar = H5Screate(H5S_SCALAR);
+      const std::int64_t idx = 17;
+      hid_t a = H5Acreate2(f.id(), "task_index", H5T_STD_I64LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_INT64, &idx);
+      H5Aclose(a);
+      const hid_t fixed = H5Tcopy(H5T_C_S1);
+      H5Tset_size(fixed, 16);
+      H5Tset_strpad(fixed, H5T_STR_NULLPAD);
+      char name[16] = "point_robot";
+      a = H5Acreate2(f.id(), "env_name", fixed, scalar, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, fixed, name);
+      H5Aclose(a);
+      H5Tclose(fixed);
+      H5Sclose(scalar);
+    }
+    const DatasetInfo info = csro::read_dataset_info(path);
+    CHECK(info.task_index == 17);
+    CHECK(info.env_name == "point_robot");
+    {
+      H5File f(path);
+      REQUIRE(H5Adelete(f.id(), "obs_dim") >= 0);
+    }
+    const auto e = catch_error([&] { (void)csro::read_dataset_info(path); });
+    CHECK(e.has("'obs_dim'"));
+    CHECK(e.has("missing attribute"));
+  }
+
+  TEST_CASE("dataset: the writer validates before it writes") {
+    csro::test::TempDir dir("ds-validate");
+    DatasetBuilder b = point_builder();
+    const std::vector<float> obs{0.0f, 0.0f}, act{0.0f, 0.0f};
+    const std::vector<float> bad_next{0.0f, std::numeric_limits<float>::quiet_NaN()};
+    b.add(obs, act, 0.0f, bad_next, 0);
+    // an open trajectory cannot be written
+    auto e = catch_error([&] { b.write(dir / "v.h5"); });
+    CHECK(e.has("still open"));
+    b.end_trajectory(true);
+    e = catch_error([&] { b.write(dir / "v.h5"); });
+    CAPTURE(e.text);
+    CHECK(e.has("'next_observations'"));
+    CHECK(e.has("row 12, column 1"));
+    CHECK(dir.entries().empty());
+    // a wrong-sized transition is refused at add time
+    CHECK(catch_error([&] {
+            b.add(std::vector<float>{1.0f}, act, 0.0f, obs, 0);
+          }).has("'observations'"));
+    // arrays whose last transition is not terminal break spec 7.2
+    const DatasetBuilder good = point_builder();
+    auto arrays = good.arrays();
+    std::vector<std::uint8_t> terminals(12, 0);
+    terminals[4] = 1;
+    terminals[8] = 1;  // row 11 ends the last trajectory but is not marked
+    const std::vector<std::uint8_t> timeouts(12, 0);
+    arrays.terminals = terminals;
+    arrays.timeouts = timeouts;
+    e = catch_error([&] { csro::write_dataset(dir / "v.h5", good.info(), arrays); });
+    CAPTURE(e.text);
+    CHECK(e.has("'terminals'"));
+    CHECK(e.has("last transition"));
+    CHECK(dir.entries().empty());
+  }
+
+  TEST_CASE("dataset: an unwritable destination is a clear error and leaves no partial file") {
+    csro::test::TempDir dir("ds-unwritable");
+    csro::test::write_bytes(dir / "plain-file", "x");
+    const auto path = dir / "plain-file" / "task0.h5";  // parent is a file: fails even as root
+    auto e = catch_error([&] { point_builder().write(path); });
+    CAPTURE(e.text);
+    CHECK(e.thrown);
+    CHECK(e.exit_code == 1);
+    CHECK(e.has(path.string()));
+    CHECK(e.has("cannot create"));
+    CHECK(dir.entries() == std::vector<std::string>{"plain-file"});
+
+    const auto no_dir = dir / "missing-dir" / "task0.h5";
+    CHECK(catch_error([&] { point_builder().write(no_dir); }).has("cannot create"));
+    CHECK(!std::filesystem::exists(dir / "missing-dir"));
+    if (::geteuid() != 0) {  // permissions do not bind root
+      std::filesystem::create_directory(dir / "ro");
+      ::chmod((dir / "ro").c_str(), 0500);
+      CHECK(catch_error([&] { point_builder().write(dir / "ro" / "t.h5"); }).exit_code == 1);
+      CHECK(std::filesystem::is_empty(dir / "ro"));
+      ::chmod((dir / "ro").c_str(), 0700);
+    }
+  }
+
+  TEST_CASE("dataset: a stale temporary from a killed run is replaced and removed") {
+    csro::test::TempDir dir("ds-stale");
+    const auto path = dir / "s.h5";
+    csro::test::write_bytes(dir / "s.h5.tmp", "half a file from a run that was killed");
+    point_builder().write(path);
+    CHECK(dir.entries() == std::vector<std::string>{"s.h5"});
+    CHECK(csro::load_dataset(path, point_expect()).size() == 12);
+  }
+
+  TEST_CASE("task buffer: sampling is reproducible - uniform over rows - and allocation-free") {
+    const DatasetBuilder b = point_builder();
+    const TaskBuffer buf(b.info(), b.arrays());
+    constexpr std::size_t kB = 256;
+    std::vector<float> obs(kB * kS), act(kB * kA), rew(kB), next(kB * kS), term(kB);
+    std::vector<std::uint32_t> rows(kB);
+    const csro::BatchOut out{obs.data(),  act.data(),  rew.data(),
+                             next.data(), term.data(), rows.data()};
+
+    csro::Rng rng(5, "sample", 3);
+    const csro::Rng::State saved = rng.state();
+    csro::test::AllocationCount count;
+    buf.sample(rng, kB, out);
+    CHECK(count.delta() == 0);
+
+    // every sampled row is the stored row
+    std::set<std::uint32_t> seen;
+    for (std::size_t k = 0; k < kB; ++k) {
+      const std::size_t i = rows[k];
+      REQUIRE(i < buf.size());
+      seen.insert(rows[k]);
+      REQUIRE(obs[k * kS + 1] == value(0, i, 1));
+      REQUIRE(act[k * kA] == value(1, i, 0));
+      REQUIRE(rew[k] == value(2, i, 0));
+      REQUIRE(next[k * kS] == value(3, i, 0));
+      REQUIRE(term[k] == static_cast<float>(b.arrays().terminals[i]));
+    }
+    CHECK(seen.size() == buf.size());  // 256 draws over 12 rows miss none (p < 1e-8)
+
+    // the same Rng state gives the same rows; without the optional row output too
+    const std::vector<std::uint32_t> first = rows;
+    const std::vector<float> first_obs = obs;
+    csro::Rng again(saved);
+    csro::BatchOut no_rows = out;
+    no_rows.rows = nullptr;
+    std::fill(obs.begin(), obs.end(), -1.0f);
+    buf.sample(again, kB, no_rows);
+    CHECK(obs == first_obs);
+    CHECK(again.state().block == rng.state().block);
+    csro::Rng third(saved);
+    buf.sample(third, kB, out);
+    CHECK(rows == first);
+    // a different stream gives different rows
+    csro::Rng other(5, "sample", 4);
+    buf.sample(other, kB, out);
+    CHECK(rows != first);
+  }
+
+  TEST_CASE("task buffer: in-memory construction validates like the loader") {
+    const DatasetBuilder b = point_builder();
+    auto arrays = b.arrays();
+    std::vector<float> rewards(arrays.rewards.begin(), arrays.rewards.end());
+    rewards[2] = std::numeric_limits<float>::infinity();
+    arrays.rewards = rewards;
+    const auto e = catch_error([&] { TaskBuffer t(b.info(), arrays, "collector task 3"); });
+    CAPTURE(e.text);
+    CHECK(e.has("collector task 3"));
+    CHECK(e.has("'rewards'"));
+    CHECK(e.has("row 2"));
+  }
+}
