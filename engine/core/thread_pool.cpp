@@ -9,6 +9,18 @@ namespace {
 // Spin this many pauses before sleeping on the futex: a training step publishes jobs every few
 // microseconds, and a futex wake costs more than that.
 constexpr int kSpins = 1 << 14;
+
+// Waits for `done()` by spinning; past a short spin it yields the core, so an oversubscribed
+// machine (other processes, more threads than cores) still makes progress.
+template <class Done>
+void spin_until(Done done) {
+  for (int i = 0; !done(); ++i) {
+    if (i < 2048)
+      _mm_pause();
+    else
+      std::this_thread::yield();
+  }
+}
 }  // namespace
 
 ThreadPool::ThreadPool(int threads) {
@@ -46,7 +58,7 @@ void ThreadPool::run(std::size_t n, std::size_t grain, RangeFn fn) {
     return;
   }
   // wait until every worker has left the previous job before reusing its fields
-  while (busy_workers_.load(std::memory_order_acquire) != 0) _mm_pause();
+  spin_until([&] { return busy_workers_.load(std::memory_order_acquire) == 0; });
   job_ = &fn;
   job_n_ = n;
   job_grain_ = grain;
@@ -57,7 +69,7 @@ void ThreadPool::run(std::size_t n, std::size_t grain, RangeFn fn) {
   epoch_.fetch_add(1, std::memory_order_release);
   epoch_.notify_all();
   work_chunks();
-  while (chunks_done_.load(std::memory_order_acquire) != chunks) _mm_pause();
+  spin_until([&] { return chunks_done_.load(std::memory_order_acquire) == chunks; });
 }
 
 void ThreadPool::worker_loop() {
@@ -65,7 +77,10 @@ void ThreadPool::worker_loop() {
   for (;;) {
     std::uint64_t now = epoch_.load(std::memory_order_acquire);
     for (int spin = 0; now == seen && spin < kSpins; ++spin) {
-      _mm_pause();
+      if (spin < 2048)
+        _mm_pause();
+      else
+        std::this_thread::yield();
       now = epoch_.load(std::memory_order_acquire);
     }
     if (now == seen) {

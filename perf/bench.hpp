@@ -1,0 +1,56 @@
+// The run: options, the figures collected so far, the measured peaks, the output tables.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "kernels/kernels.hpp"
+#include "perf/harness.hpp"
+#include "perf/peak.hpp"
+
+namespace csro::perf {
+
+struct Context {
+  Options opt;
+  Figures figures;
+  Peak peak[kernels::kVariantCount];
+  Table peak_table{{"fma peak", "isa", "1 thread GFLOP/s", "2 threads GFLOP/s", "2t / 1t"}};
+  Table kernel_table{{"kernel", "variant", "median us", "GFLOP/s", "% peak(1t)", "Melem/s"}};
+  Table net_table{{"benchmark", "ours us", "ours GFLOP/s", "% peak", "eigen us", "torch us",
+                   "eigen/ours", "torch/ours", "target", "met"}};
+  Table check_table{{"target", "figure", "value", "met"}};
+
+  // Percentages of peak are filled in at the end (finish_percentages), after the peak has been
+  // measured a second time: the figure is the better of the two, so a load spike during one
+  // measurement does not inflate every percentage.
+  struct PctOfPeak {
+    std::string figure;     // figure name of the GFLOP/s value
+    kernels::Variant variant;
+    int threads;
+    Table* table;
+    std::size_t row, col;
+  };
+  std::vector<PctOfPeak> pending_pct;
+
+  double peak_t1(kernels::Variant v) const { return peak[static_cast<int>(v)].gflops_t1; }
+  double peak_at(kernels::Variant v, int threads) const {
+    const Peak& p = peak[static_cast<int>(v)];
+    return threads >= 2 ? p.gflops_t2 : p.gflops_t1;
+  }
+};
+
+// first call measures, second call re-measures and keeps the better figure per ISA
+void bench_peaks(Context& ctx);
+void finish_percentages(Context& ctx);
+void bench_kernels(Context& ctx);
+void bench_nets(Context& ctx);
+
+// "machine": cpu model, cores, active kernel variant, compiler, build type, ...
+struct MachineInfo {
+  std::string cpu, compiler, build_type, kernels_active, kernels_compiled, eigen, torch, blas;
+  std::string date, loadavg, command;
+  int cores = 0;
+};
+MachineInfo machine_info(const std::string& command);
+
+}  // namespace csro::perf

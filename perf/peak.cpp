@@ -1,0 +1,55 @@
+#include "perf/peak.hpp"
+
+#include <atomic>
+#include <thread>
+
+namespace csro::perf {
+namespace {
+
+struct Loop {
+  float (*fn)(std::int64_t) noexcept = nullptr;
+  double flops_per_iter = 0.0;
+};
+
+Loop loop_for(kernels::Variant v) {
+  switch (v) {
+    case kernels::Variant::ref: return {fma_chains_scalar, kFlopsPerIterScalar};
+#if defined(CSRO_HAVE_AVX2)
+    case kernels::Variant::avx2: return {fma_chains_avx2, kFlopsPerIterAvx2};
+#endif
+#if defined(CSRO_HAVE_AVX512)
+    case kernels::Variant::avx512: return {fma_chains_avx512, kFlopsPerIterAvx512};
+#endif
+    default: return {};
+  }
+}
+
+std::atomic<float> g_sink{0.0f};
+
+}  // namespace
+
+Peak measure_peak(const Options& opt, kernels::Variant v) {
+  Peak p;
+  if (!kernels::available(v)) return p;
+  const Loop loop = loop_for(v);
+  if (!loop.fn) return p;
+  // about 2 ms per call on a vector ISA, so thread start-up is noise in the 2-thread figure
+  const std::int64_t iters = v == kernels::Variant::ref ? 200'000 : 1'000'000;
+  const double flops = loop.flops_per_iter * static_cast<double>(iters);
+
+  const Timing t1 = measure(opt, [&] { g_sink.store(loop.fn(iters), std::memory_order_relaxed); });
+  p.gflops_t1 = flops / (t1.median_us * 1e3);
+
+  // two threads, each running the same loop: a fresh thread per call keeps this independent of
+  // the engine's pool (what the pool adds is measured by the net steps)
+  const Timing t2 = measure(opt, [&] {
+    std::thread other([&] { g_sink.store(loop.fn(iters), std::memory_order_relaxed); });
+    const float mine = loop.fn(iters);
+    other.join();
+    g_sink.store(mine, std::memory_order_relaxed);
+  });
+  p.gflops_t2 = 2.0 * flops / (t2.median_us * 1e3);
+  return p;
+}
+
+}  // namespace csro::perf
