@@ -1,0 +1,201 @@
+// End to end through the csro binary on a tiny point-robot config: the pipeline runs, is
+// deterministic (same seed twice, 1 vs 2 threads), resumes to the same bytes after a kill, and
+// refuses bad inputs with one clear error.
+#include <doctest/doctest.h>
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/data/hash.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBinary = std::string(CSRO_BINARY_DIR) + "/csro";
+const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
+
+// A few hundred steps of everything: 40 SAC agents of 300 steps, 2 meta-training iterations.
+const std::vector<std::string> kTiny = {
+    "collect.hidden_size=256", "collect.batch_size=32", "collect.total_steps=300",
+    "collect.seed_steps=100", "collect.eval_every=100", "collect.det_eval_episodes=1",
+    "collect.sample_eval_episodes=2", "data.train_epoch=[100, 300, 100]",
+    "data.eval_epoch=[100, 300, 100]", "data.n_trj=2", "algo.meta_batch=4",
+    "algo.embedding_batch_size=32", "algo.batch_size=16", "algo.num_iterations=3",
+    "algo.num_train_steps_per_itr=4", "algo.num_steps_per_eval=40", "algo.num_evals=1",
+    "util.checkpoint_every=1"};
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout + stderr
+};
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+std::string command(const fs::path& out, int threads, const std::vector<std::string>& extra) {
+  std::string cmd = kBinary + " run " + quote(kConfig) + " --out " + quote(out.string()) +
+                    " --threads " + std::to_string(threads);
+  for (const auto& s : kTiny) cmd += " --set " + quote(s);
+  for (const auto& s : extra) cmd += " " + s;
+  return cmd;
+}
+
+Outcome run(const std::string& cmd) {
+  Outcome o;
+  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) o.output.append(buf, n);
+  const int status = ::pclose(p);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return o;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(CSRO_BINARY_DIR) / "test-tmp" / ("run-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+// sha256 of every file that must be byte-identical between equivalent runs
+std::vector<std::pair<std::string, std::string>> fingerprint(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    const std::string rel = fs::relative(f, dir).string();
+    // wall-clock files and the human-readable results (they carry wall time) are excluded
+    if (rel.find("timing") != std::string::npos || rel == "results.json") continue;
+    out.emplace_back(rel, csro::sha256_file(f));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_SUITE("integration") {
+  TEST_CASE("point robot run: end to end - deterministic across runs and thread counts") {
+    const fs::path a = scratch("a"), b = scratch("b");
+    const Outcome ra = run(command(a, 2, {}));
+    INFO(ra.output);
+    REQUIRE(ra.exit_code == 0);
+    CHECK(fs::exists(a / "results.json"));
+    CHECK(fs::exists(a / "progress.csv"));
+    CHECK(fs::exists(a / "eval.jsonl"));
+    CHECK(fs::exists(a / "config.toml"));
+    CHECK(fs::exists(a / "checkpoints" / "latest.ckpt"));
+    CHECK(fs::exists(a / "datasets" / "task_00.h5"));
+    CHECK(ra.output.find("np_online") != std::string::npos);  // the results table
+    std::ifstream progress(a / "progress.csv");
+    std::string header;
+    std::getline(progress, header);
+    CHECK(header.find("Average_NpOnlineReturn_all_test_tasks") != std::string::npos);
+    CHECK(header.find("Average_OfflineReturn_all_test_tasks") != std::string::npos);
+    CHECK(header.find("Average_OnlineReturn_all_test_tasks") != std::string::npos);
+
+    const Outcome rb = run(command(b, 1, {}));
+    INFO(rb.output);
+    REQUIRE(rb.exit_code == 0);
+    const auto fa = fingerprint(a), fb = fingerprint(b);
+    CHECK(fa.size() > 40);
+    CHECK(fa == fb);
+
+    // re-running a finished directory does nothing new and changes nothing
+    const Outcome again = run(command(a, 2, {}));
+    REQUIRE(again.exit_code == 0);
+    CHECK(fingerprint(a) == fa);
+  }
+
+  TEST_CASE("point robot run: killed at any moment and resumed gives the same bytes") {
+    const fs::path ref = scratch("ref");
+    REQUIRE(run(command(ref, 2, {})).exit_code == 0);
+    const auto expected = fingerprint(ref);
+    for (int delay_ms : {150, 700, 1500}) {
+      CAPTURE(delay_ms);
+      const fs::path dir = scratch("kill" + std::to_string(delay_ms));
+      const pid_t pid = ::fork();
+      REQUIRE(pid >= 0);
+      if (pid == 0) {
+        ::execl("/bin/sh", "sh", "-c", ("exec " + command(dir, 2, {}) + " >/dev/null 2>&1").c_str(),
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      ::kill(pid, SIGKILL);
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      const Outcome resumed = run(command(dir, 2, {}));
+      INFO(resumed.output);
+      REQUIRE(resumed.exit_code == 0);
+      CHECK(fingerprint(dir) == expected);
+    }
+  }
+
+  TEST_CASE("point robot run: bad inputs give one clear error and exit non-zero") {
+    const fs::path good = scratch("good");
+    REQUIRE(run(command(good, 2, {})).exit_code == 0);
+
+    auto copy_run = [&](const std::string& name) {
+      const fs::path d = scratch(name);
+      fs::copy(good, d, fs::copy_options::recursive);
+      fs::remove(d / "checkpoints" / "latest.ckpt");  // force training (and dataset loading) again
+      fs::remove(d / "results.json");
+      return d;
+    };
+
+    SUBCASE("truncated dataset") {
+      const fs::path d = copy_run("trunc");
+      const fs::path f = d / "datasets" / "task_00.h5";
+      fs::resize_file(f, fs::file_size(f) / 2);
+      const Outcome o = run(command(d, 2, {}));
+      CHECK(o.exit_code != 0);
+      CHECK(o.output.find("task_00.h5") != std::string::npos);
+    }
+    SUBCASE("corrupt checkpoint") {
+      const fs::path d = scratch("corrupt");
+      fs::copy(good, d, fs::copy_options::recursive);
+      const fs::path ck = d / "checkpoints" / "latest.ckpt";
+      {
+        std::fstream io(ck, std::ios::in | std::ios::out | std::ios::binary);
+        io.seekp(100);
+        io.put('\x5a');
+      }
+      fs::remove(d / "results.json");
+      const auto before = csro::sha256_file(ck);
+      const Outcome o = run(command(d, 2, {}));
+      CHECK(o.exit_code != 0);
+      CHECK(o.output.find("latest.ckpt") != std::string::npos);
+      CHECK(o.output.find("corrupt") != std::string::npos);
+      CHECK(csro::sha256_file(ck) == before);  // refused, never overwritten
+    }
+    SUBCASE("unwritable output directory") {
+      const fs::path blocker = scratch("blocker");
+      { std::ofstream(blocker) << "a file, not a directory"; }
+      const Outcome o = run(command(blocker / "sub", 2, {}));
+      CHECK(o.exit_code != 0);
+      CHECK(o.output.find("blocker") != std::string::npos);
+      CHECK(o.output.find("csro: error") != std::string::npos);
+    }
+    SUBCASE("another config in the same directory") {
+      const fs::path d = scratch("other");
+      fs::copy(good, d, fs::copy_options::recursive);
+      const Outcome o = run(command(d, 2, {"--set", "algo.discount=0.5"}));
+      CHECK(o.exit_code == 2);
+      CHECK(o.output.find("config.toml") != std::string::npos);
+    }
+  }
+}
