@@ -213,6 +213,63 @@ TEST_SUITE("property") {
                     simd);
   }
 
+  TEST_CASE("gemm with few rows across wide N equals ref bitwise") {
+    // M below one 6-row tile (and the rows left over after them) runs wide tiles across N
+    const auto simd = simd_tables();
+    const std::uint64_t seed = test_seed();
+    CAPTURE(seed);
+    Rng rng(seed, "test_dense_gemm_few_rows", 0);
+    const int ms[] = {1, 2, 3, 4, 5, 7, 8, 11, 13};
+    const int ns[] = {2, 15, 16, 17, 63, 100, 129, 255, 256, 257, 300, 513};
+    int rep = 0;
+    for (int m : ms)
+      for (int n : ns) {
+        const int k = rep % 4 == 0 ? 300 : 1 + static_cast<int>(rng.below(40));
+        check_gemm_case(GemmCase(rng, m, n, k, kActs[rep % 3], kInits[(rep / 3) % 3],
+                                 kForms[(rep / 9) % 2]),
+                        simd);
+        ++rep;
+      }
+  }
+
+  TEST_CASE("gemm with N of 1 equals ref bitwise in both forms and both C strides") {
+    // N = 1 vectorises across the rows of C: X^T form by plain loads, forward form by 16x16
+    // (8x8) transposes of A; C is written through a stride (ldc = 6) or contiguously (ldc = 1)
+    const auto simd = simd_tables();
+    const std::uint64_t seed = test_seed();
+    CAPTURE(seed);
+    Rng rng(seed, "test_dense_gemm_n1", 0);
+    const int ms[] = {1, 2, 5, 7, 8, 9, 15, 16, 17, 31, 33, 63, 64, 65, 96, 97, 255, 256, 257, 300};
+    const int ks[] = {1, 7, 8, 9, 15, 16, 17, 33, 300};
+    int rep = 0;
+    for (int m : ms)
+      for (int k : ks)
+        for (Form form : kForms) {
+          GemmCase gc(rng, m, 1, k, kActs[rep % 3], kInits[(rep / 3) % 3], form);
+          if (rep % 2 == 1) {
+            gc.ldc = 1;
+            gc.c0.assign(static_cast<std::size_t>(m) + 1, kSentinel);
+            if (gc.init == Init::accumulate)
+              for (int i = 0; i < m; ++i) gc.c0[static_cast<std::size_t>(i)] = rng.uniform(-1, 1);
+          }
+          CAPTURE(gc.ldc);
+          check_gemm_case(gc, simd);
+          ++rep;
+        }
+  }
+
+  TEST_CASE("gemm X^T form with large K and several column blocks equals ref bitwise") {
+    // the X^T form packs each 6-row tile of A per K block and per 256 columns of C
+    const auto simd = simd_tables();
+    const std::uint64_t seed = test_seed();
+    CAPTURE(seed);
+    Rng rng(seed, "test_dense_gemm_xt_packed", 0);
+    check_gemm_case(GemmCase(rng, 50, 300, 600, Act::identity, Init::accumulate, Form::transposed),
+                    simd);
+    check_gemm_case(GemmCase(rng, 12, 520, 257, Act::relu, Init::bias, Form::transposed), simd);
+    check_gemm_case(GemmCase(rng, 6, 64, 1030, Act::tanh, Init::zero, Form::transposed), simd);
+  }
+
   TEST_CASE("gemm X^T form equals the forward form on an explicit transpose bitwise") {
     const std::uint64_t seed = test_seed();
     CAPTURE(seed);
