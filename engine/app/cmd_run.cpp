@@ -118,6 +118,8 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out) {
   auto* cmd = root.add_subcommand(
       "run", "collect datasets, meta-train and meta-test one config (resumes an existing --out)");
+  cmd->fallthrough();  // the global options may follow the subcommand
+  cmd->footer("Global options (--set, --threads, --seed, --out, --kernels): see csro --help");
   auto file = std::make_shared<std::string>("configs/point_robot_quick.toml");
   cmd->add_option("config", *file, "config file (default: configs/point_robot_quick.toml)");
   out.push_back({cmd, [&globals, file]() -> int {

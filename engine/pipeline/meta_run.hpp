@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/collect/collect.hpp"
 #include "engine/config/config.hpp"
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
@@ -53,10 +54,6 @@ inline TaskSplit split_tasks(const config::Config& cfg, const std::string& file)
   return s;
 }
 
-inline fs::path dataset_path(const fs::path& run_dir, int task) {
-  return run_dir / "datasets" / fmt::format("task_{:02d}.h5", task);
-}
-
 // The score of one protocol on one task: mean over runs of each run's last-episode return.
 struct TaskScores {
   int task = 0;
@@ -87,12 +84,58 @@ class MetaRun {
     Trainer::check_config(cfg_, file_);
   }
 
-  // Loads every task's dataset (train and test), validating widths, env and config hash.
-  void load_datasets(const std::string& data_hash) {
-    DatasetExpect expect{E::kObsDim, E::kActDim, data_hash, E::kName,
-                         static_cast<std::size_t>(cfg_.data.replay_buffer_size)};
-    for (int t : split_.train) train_.push_back(std::make_unique<TaskBuffer>(load_dataset(dataset_path(dir_, t), expect)));
-    for (int t : split_.eval) eval_.push_back(std::make_unique<TaskBuffer>(load_dataset(dataset_path(dir_, t), expect)));
+  // Loads every task's dataset (train and test), validating widths, env and the hash of the
+  // config that collected it.
+  void load_datasets() {
+    const std::string data_hash = collect::dataset_hash(cfg_);
+    const DatasetExpect expect{E::kObsDim, E::kActDim, data_hash, E::kName,
+                               static_cast<std::size_t>(cfg_.data.replay_buffer_size)};
+    auto load = [&](int task, const std::vector<std::int64_t>& range) {
+      const fs::path path = collect::dataset_path(cfg_, dir_, task);
+      return select_trajectories(load_dataset(path, expect), range, cfg_.data.n_trj, path.string());
+    };
+    for (int t : split_.train) train_.push_back(load(t, cfg_.data.train_epoch));
+    for (int t : split_.eval) eval_.push_back(load(t, cfg_.data.eval_epoch));
+  }
+
+  // The transitions the reference loader reads (spec 7.2): labels in range(start, stop, step) and
+  // the first n_trj trajectories of each label.
+  static std::unique_ptr<TaskBuffer> select_trajectories(const TaskBuffer& all, const std::vector<std::int64_t>& range,
+                                                         int n_trj, const std::string& origin) {
+    const TransitionArrays a = all.arrays();
+    const std::size_t S = all.obs_dim(), A = all.act_dim();
+    std::vector<float> obs, act, rew, next;
+    std::vector<std::uint8_t> term, tout;
+    std::vector<std::int32_t> step;
+    std::vector<std::pair<std::int64_t, int>> seen;  // (label, trajectories kept)
+    std::size_t begin = 0;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (!a.terminals[i]) continue;
+      const std::int64_t label = a.behavior_step[i];
+      const bool in_range = label >= range[0] && label < range[1] && (label - range[0]) % range[2] == 0;
+      auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& p) { return p.first == label; });
+      if (it == seen.end()) it = seen.insert(seen.end(), {label, 0});
+      if (in_range && it->second < n_trj) {
+        ++it->second;
+        obs.insert(obs.end(), a.observations.begin() + static_cast<std::ptrdiff_t>(begin * S),
+                   a.observations.begin() + static_cast<std::ptrdiff_t>((i + 1) * S));
+        act.insert(act.end(), a.actions.begin() + static_cast<std::ptrdiff_t>(begin * A),
+                   a.actions.begin() + static_cast<std::ptrdiff_t>((i + 1) * A));
+        next.insert(next.end(), a.next_observations.begin() + static_cast<std::ptrdiff_t>(begin * S),
+                    a.next_observations.begin() + static_cast<std::ptrdiff_t>((i + 1) * S));
+        rew.insert(rew.end(), a.rewards.begin() + static_cast<std::ptrdiff_t>(begin), a.rewards.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        term.insert(term.end(), a.terminals.begin() + static_cast<std::ptrdiff_t>(begin), a.terminals.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        tout.insert(tout.end(), a.timeouts.begin() + static_cast<std::ptrdiff_t>(begin), a.timeouts.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        step.insert(step.end(), a.behavior_step.begin() + static_cast<std::ptrdiff_t>(begin),
+                    a.behavior_step.begin() + static_cast<std::ptrdiff_t>(i + 1));
+      }
+      begin = i + 1;
+    }
+    if (rew.empty())
+      throw Error({.file = origin, .key = "behavior_step",
+                   .expected = fmt::format("trajectories with labels in range({}, {}, {})", range[0], range[1], range[2]),
+                   .found = "none"});
+    return std::make_unique<TaskBuffer>(all.info(), TransitionArrays{obs, act, rew, next, term, tout, step}, origin);
   }
 
   // Trains (resuming from checkpoints/latest.ckpt when it exists) and returns the last evaluation.

@@ -1,0 +1,470 @@
+// SacAgent<S, A, H>: the per-task behaviour policy of the data collection (spec 7.1), following
+// Yarats' pytorch_sac (agent/sac.py, actor.py, critic.py):
+//
+//   actor    obs -> H -> H -> 2A (ReLU), columns [0, A) the mean, [A, 2A) x with
+//            log_std = log_std_min + 0.5 (log_std_max - log_std_min) (tanh(x) + 1)
+//   policy   a = tanh(u), u = mean + exp(log_std) eps (rsample), eps ~ N(0, 1)
+//   critics  Q1, Q2: [obs, act] -> H -> H -> 1, target copies moved by Polyak averaging
+//   alpha    exp(log_alpha), log_alpha starts at log(init_temperature), learned towards the
+//            target entropy target_entropy_per_dim * A
+//
+// One update(step), in pytorch_sac's order (SACAgent.update):
+//   critic:  a' ~ pi(s'),  y = r + not_done * discount * (min(Qt1, Qt2)(s', a') - alpha logp(a'))
+//            L = mse(Q1(s, a), y) + mse(Q2(s, a), y), one Adam step on each critic
+//   if step % actor_update_every == 0 (with the critics just updated):
+//            a~ ~ pi(s),  L_pi = mean(alpha logp(a~) - min(Q1, Q2)(s, a~))  (Adam on the actor)
+//            L_alpha = mean(alpha (-logp(a~) - target_entropy)), gradient on log_alpha (Adam)
+//   if step % critic_target_update_every == 0: Qt <- (1 - tau) Qt + tau Q
+// not_done is the replay's not_done_no_max: 1 at time-limit ends (spec 7.1). alpha is detached
+// wherever it multiplies a network term, as in the reference.
+//
+// The log-probability is the kernels' tanh-Gaussian form (rlkit): log N(u) - log(1 - a^2 + 1e-6)
+// summed over action dimensions, not pytorch_sac's exact 2 (log 2 - u - softplus(-2u)). The two
+// differ by at most about 1e-6 / (1 - a^2) per dimension, and sharing the kernel keeps the SIMD
+// variants bit-identical. min(Q1, Q2) splits its gradient evenly on ties, as torch.min does.
+//
+// Init (pytorch_sac utils.weight_init): orthogonal weights (torch.nn.init.orthogonal_, gain 1:
+// QR of a Gaussian matrix, columns signed by diag R), zero biases; actor first, then Q1 and Q2,
+// each layer in order, from one Rng stream; the targets start as copies.
+//
+// Memory: one arena sized at construction holds the five nets, their tapes for `batch` rows and
+// every work buffer; act() and update() allocate nothing. Each agent runs its nets on its own
+// ThreadPool(1), so many agents run side by side on an outer pool (collect/collect.hpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/config/schema.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/rng.hpp"
+#include "engine/core/thread_pool.hpp"
+#include "engine/data/checkpoint.hpp"
+#include "engine/memory/arena.hpp"
+#include "engine/nn/adam.hpp"
+#include "engine/nn/mlp.hpp"
+#include "engine/nn/train_step.hpp"
+#include "kernels/kernels.hpp"
+
+namespace csro::rl {
+
+// The hidden widths compiled into the collection (collect.hidden_size), and the layer count.
+inline constexpr int kSacHiddenWidths[] = {256, 1024};
+inline constexpr int kSacHiddenLayers = 2;
+
+// Throws csro::Error naming collect.hidden_size / collect.hidden_layers when the config asks for
+// a shape that is not compiled.
+void check_sac_shape(const config::CollectConfig& c);
+
+// torch.nn.init.orthogonal_ (gain 1) on every layer of `net`, zero biases. For each layer the
+// torch-shaped weight (out x in) is drawn row by row from rng.normal(), factored by Eigen's
+// HouseholderQR in double (of it, or of its transpose when out < in), Q's columns are multiplied
+// by sign(diag R), and the result is stored transposed (our W is in x out).
+void orthogonal_init(nn::MlpCore& net, Rng& rng);
+
+// FLOPs of the dense layers of an Mlp over `rows` rows, 2 rows in out per layer gemm:
+//   forward         the forward pass
+//   train           forward + backward(dx = nullptr): dW of every layer, dX of all but the first
+//   input_gradient  forward + backward_input: dX of every layer
+enum class Pass : std::uint8_t { forward, train, input_gradient };
+double dense_flops(std::span<const nn::LayerShape> shapes, int rows, Pass pass) noexcept;
+
+// Scalar-valued results of one update (losses before the step, as pytorch_sac logs them).
+struct SacUpdateStats {
+  float critic_loss = 0.0f;
+  float actor_loss = 0.0f;  // 0 when the actor was not updated this step
+  float alpha_loss = 0.0f;
+  float alpha = 0.0f;       // the temperature used in this update
+  float entropy = 0.0f;     // -mean logp of the actor's sample
+  bool actor_updated = false;
+  bool target_updated = false;
+};
+
+// The minibatch update() reads (agent-owned, row-major, `rows` rows): fill it first, e.g. with
+// collect::ReplayBuffer::sample.
+struct SacBatch {
+  float* obs = nullptr;       // rows x S
+  float* act = nullptr;       // rows x A
+  float* reward = nullptr;    // rows
+  float* next_obs = nullptr;  // rows x S
+  float* not_done = nullptr;  // rows, not_done_no_max
+  int rows = 0;
+};
+
+template <int S, int A, int H>
+class SacAgent {
+  static_assert(S > 0 && A > 0 && H > 0);
+
+ public:
+  static constexpr int kObsDim = S;
+  static constexpr int kActDim = A;
+  static constexpr int kHidden = H;
+  using Actor = nn::Mlp<nn::Act::identity, S, H, H, 2 * A>;
+  using Critic = nn::Mlp<nn::Act::identity, S + A, H, H, 1>;
+  using Obs = Eigen::Matrix<float, S, 1>;
+  using Action = Eigen::Matrix<float, A, 1>;
+
+  // Streams: (seed, "collect.init", stream) for the weights, (seed, "collect.update", stream) for
+  // the rsample noise of update(). The width is H: c.hidden_size and c.hidden_layers are not
+  // read here (check_sac_shape picks H from them).
+  SacAgent(const config::CollectConfig& c, std::uint64_t seed, std::uint64_t stream)
+      : batch_rows_(c.batch_size),
+        arena_("sac", arena_bytes(c.batch_size)),
+        adam_{c.lr, c.adam_betas.at(0), c.adam_betas.at(1), 1e-8},
+        actor_(arena_, "actor", adam_),
+        q1_(arena_, "q1", adam_),
+        q2_(arena_, "q2", adam_),
+        q1_target_(arena_, "q1_target", adam_),
+        q2_target_(arena_, "q2_target", adam_),
+        actor_tape_(arena_, "actor.tape", Actor::kShapes, batch_rows_, nn::TapeMode::train),
+        act_tape_(arena_, "actor.act_tape", Actor::kShapes, 1, nn::TapeMode::inference),
+        q1_tape_(arena_, "q1.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
+        q2_tape_(arena_, "q2.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
+        q1t_tape_(arena_, "q1_target.tape", Critic::kShapes, batch_rows_, nn::TapeMode::inference),
+        q2t_tape_(arena_, "q2_target.tape", Critic::kShapes, batch_rows_,
+                  nn::TapeMode::inference),
+        noise_(seed, "collect.update", stream),
+        discount_(static_cast<float>(c.discount)),
+        tau_(c.critic_tau),
+        target_entropy_(static_cast<float>(c.target_entropy_per_dim * A)),
+        ls_min_(static_cast<float>(c.log_std_min)),
+        ls_half_(static_cast<float>(0.5 * (c.log_std_max - c.log_std_min))),
+        actor_every_(c.actor_update_every),
+        target_every_(c.critic_target_update_every),
+        log_alpha_(static_cast<float>(std::log(c.init_temperature))) {
+    const std::size_t b = static_cast<std::size_t>(batch_rows_);
+    auto buf = [&](std::size_t n, const char* what) { return arena_.alloc_zeroed<float>(n, what); };
+    batch_.obs = buf(b * S, "batch.obs");
+    batch_.act = buf(b * A, "batch.act");
+    batch_.reward = buf(b, "batch.reward");
+    batch_.next_obs = buf(b * S, "batch.next_obs");
+    batch_.not_done = buf(b, "batch.not_done");
+    batch_.rows = batch_rows_;
+    x_sa_ = buf(b * (S + A), "x_sa");
+    eps_next_ = buf(b * A, "eps_next");
+    eps_pi_ = buf(b * A, "eps_pi");
+    mean_ = buf(b * A, "mean");
+    tanh_ls_ = buf(b * A, "tanh_ls");
+    log_std_ = buf(b * A, "log_std");
+    u_ = buf(b * A, "u");
+    a_ = buf(b * A, "a");
+    logp_ = buf(b, "logp");
+    target_ = buf(b, "target");
+    dq1_ = buf(b, "dq1");
+    dq2_ = buf(b, "dq2");
+    dx1_ = buf(b * (S + A), "dx1");
+    dx2_ = buf(b * (S + A), "dx2");
+    grad_a_ = buf(b * A, "grad_a");
+    grad_logp_ = buf(b, "grad_logp");
+    grad_mean_ = buf(b * A, "grad_mean");
+    grad_ls_ = buf(b * A, "grad_ls");
+    d_out_ = buf(b * 2 * A, "d_actor_out");
+    one_ = buf(4 * A + 2 * A, "act_scratch");
+
+    Rng init(seed, "collect.init", stream);
+    orthogonal_init(actor_.core(), init);
+    orthogonal_init(q1_.core(), init);
+    orthogonal_init(q2_.core(), init);
+    q1_target_.copy_params_from(q1_);
+    q2_target_.copy_params_from(q2_);
+  }
+  SacAgent(const SacAgent&) = delete;
+  SacAgent& operator=(const SacAgent&) = delete;
+
+  // Arena bytes for a batch of `batch` rows (what the constructor allocates, with the rounding).
+  static std::size_t arena_bytes(int batch) {
+    const std::size_t b = static_cast<std::size_t>(batch);
+    auto f = [](std::size_t floats) { return nn::arena_round(floats * sizeof(float)); };
+    std::size_t n = Actor::kArenaBytes + 4 * Critic::kArenaBytes;
+    n += nn::tape_arena_bytes(Actor::kShapes, batch, nn::TapeMode::train);
+    n += nn::tape_arena_bytes(Actor::kShapes, 1, nn::TapeMode::inference);
+    n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::train);
+    n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::inference);
+    n += 2 * f(b * S) + f(b * A) + 2 * f(b);                  // batch
+    n += 3 * f(b * (S + A));                                  // x_sa, dx1, dx2
+    n += 10 * f(b * A) + f(b * 2 * A);                        // eps, mean, ..., d_out
+    n += 5 * f(b);                                            // logp, target, dq1, dq2, grad_logp
+    n += f(6 * A);                                            // act scratch
+    return n;
+  }
+
+  // The policy's action for one observation: tanh(mean) when !sample, else a tanh-Gaussian
+  // sample with eps from `rng` (A normals). Clamped to [-1, 1]. No allocation.
+  Action act(const Obs& obs, bool sample, Rng& rng) noexcept {
+    actor_.core().forward(pool_, obs.data(), 1, act_tape_);
+    const float* out = act_tape_.y[Actor::kLayers - 1];
+    const kernels::KernelTable& k = kernels::active();
+    float* mean = one_;
+    float* ls = one_ + A;
+    float* eps = one_ + 2 * A;
+    float* u = one_ + 3 * A;
+    float* a = one_ + 4 * A;
+    for (int d = 0; d < A; ++d) mean[d] = out[d];
+    if (!sample) {
+      k.tanh(A, mean, a);
+    } else {
+      log_std_map(1, out, ls, u);  // u: scratch for tanh(x)
+      for (int d = 0; d < A; ++d) eps[d] = rng.normal();
+      float logp = 0.0f;
+      k.tanh_gaussian_forward(1, A, mean, ls, eps, u, a, &logp);
+    }
+    Action r;
+    for (int d = 0; d < A; ++d) r[d] = a[d] < -1.0f ? -1.0f : (a[d] > 1.0f ? 1.0f : a[d]);
+    return r;
+  }
+
+  // The buffers update() reads; fill rows [0, batch().rows) before each update.
+  SacBatch& batch() noexcept { return batch_; }
+
+  // One SAC update on batch() at env step `step`, rsample noise from the agent's stream.
+  SacUpdateStats update(std::int64_t step) noexcept {
+    const std::size_t n = static_cast<std::size_t>(batch_rows_) * A;
+    for (std::size_t i = 0; i < n; ++i) eps_next_[i] = noise_.normal();
+    const bool actor_step = step % actor_every_ == 0;
+    if (actor_step)
+      for (std::size_t i = 0; i < n; ++i) eps_pi_[i] = noise_.normal();
+    return update_with_noise(step, eps_next_, eps_pi_);
+  }
+
+  // The same with given noise (rows x A each; eps_pi is read only on actor steps): the seam the
+  // loss tests use.
+  SacUpdateStats update_with_noise(std::int64_t step, const float* eps_next,
+                                   const float* eps_pi) noexcept {
+    const kernels::KernelTable& k = kernels::active();
+    const int B = batch_rows_;
+    const std::size_t b = static_cast<std::size_t>(B);
+    SacUpdateStats st;
+    const float alpha = alpha_value();
+    st.alpha = alpha;
+
+    // ---- critic target: a' ~ pi(s'), y = r + not_done * discount * (min Qt - alpha logp) ----
+    policy_sample(batch_.next_obs, eps_next);
+    concat(batch_.next_obs, a_);
+    q1_target_.core().forward(pool_, x_sa_, B, q1t_tape_);
+    q2_target_.core().forward(pool_, x_sa_, B, q2t_tape_);
+    const float* t1 = q1t_tape_.y[Critic::kLayers - 1];
+    const float* t2 = q2t_tape_.y[Critic::kLayers - 1];
+    for (std::size_t r = 0; r < b; ++r) {
+      const float tv = (t1[r] < t2[r] ? t1[r] : t2[r]) - alpha * logp_[r];
+      target_[r] = batch_.reward[r] + batch_.not_done[r] * discount_ * tv;
+    }
+
+    // ---- critic step ----
+    concat(batch_.obs, batch_.act);
+    q1_.core().forward(pool_, x_sa_, B, q1_tape_);
+    q2_.core().forward(pool_, x_sa_, B, q2_tape_);
+    const float* c1 = q1_tape_.y[Critic::kLayers - 1];
+    const float* c2 = q2_tape_.y[Critic::kLayers - 1];
+    const float l1 = nn::mse_loss_grad(b, c1, target_, dq1_);
+    const float l2 = nn::mse_loss_grad(b, c2, target_, dq2_);
+    st.critic_loss = l1 + l2;
+    q1_.zero_grad();
+    q1_.core().backward(pool_, q1_tape_, dq1_, nullptr);
+    q1_.adam_step(pool_);
+    q2_.zero_grad();
+    q2_.core().backward(pool_, q2_tape_, dq2_, nullptr);
+    q2_.adam_step(pool_);
+
+    // ---- actor and temperature ----
+    if (step % actor_every_ == 0) {
+      st.actor_updated = true;
+      policy_sample(batch_.obs, eps_pi);
+      concat(batch_.obs, a_);
+      q1_.core().forward(pool_, x_sa_, B, q1_tape_);
+      q2_.core().forward(pool_, x_sa_, B, q2_tape_);
+      const float* p1 = q1_tape_.y[Critic::kLayers - 1];
+      const float* p2 = q2_tape_.y[Critic::kLayers - 1];
+      const float inv_b = static_cast<float>(1.0 / static_cast<double>(B));
+      const float g_logp = alpha * inv_b;
+      double loss = 0.0, logp_sum = 0.0;
+      for (std::size_t r = 0; r < b; ++r) {
+        const float qmin = p1[r] < p2[r] ? p1[r] : p2[r];
+        loss += static_cast<double>(alpha * logp_[r] - qmin);
+        logp_sum += logp_[r];
+        // torch.min: the whole gradient to the smaller one, half to each on a tie
+        const float g = -inv_b;
+        dq1_[r] = p1[r] < p2[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
+        dq2_[r] = p2[r] < p1[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
+        grad_logp_[r] = g_logp;
+      }
+      st.actor_loss = static_cast<float>(loss / static_cast<double>(B));
+      st.entropy = static_cast<float>(-logp_sum / static_cast<double>(B));
+      q1_.core().backward_input(pool_, q1_tape_, dq1_, dx1_);
+      q2_.core().backward_input(pool_, q2_tape_, dq2_, dx2_);
+      for (std::size_t r = 0; r < b; ++r)
+        for (int d = 0; d < A; ++d)
+          grad_a_[r * A + d] = dx1_[r * (S + A) + S + d] + dx2_[r * (S + A) + S + d];
+      k.tanh_gaussian_backward(B, A, log_std_, eps_pi, a_, grad_a_, grad_logp_, grad_mean_,
+                               grad_ls_);
+      // back through log_std = min + half (tanh(x) + 1): d/dx = half (1 - tanh^2)
+      for (std::size_t r = 0; r < b; ++r)
+        for (int d = 0; d < A; ++d) {
+          const std::size_t i = r * A + d;
+          const float t = tanh_ls_[i];
+          d_out_[r * 2 * A + d] = grad_mean_[i];
+          d_out_[r * 2 * A + A + d] = grad_ls_[i] * (ls_half_ * (1.0f - t * t));
+        }
+      actor_.zero_grad();
+      actor_.core().backward(pool_, actor_tape_, d_out_, nullptr);
+      actor_.adam_step(pool_);
+
+      // alpha loss = mean(alpha (-logp - target_entropy)); d/dlog_alpha = alpha * mean(...)
+      double c_sum = 0.0;
+      for (std::size_t r = 0; r < b; ++r) c_sum += static_cast<double>(-logp_[r] - target_entropy_);
+      const float c_mean = static_cast<float>(c_sum / static_cast<double>(B));
+      st.alpha_loss = alpha * c_mean;
+      float grad = c_mean * alpha;
+      ++alpha_steps_;
+      k.adam(1, &log_alpha_, &grad, &alpha_m_, &alpha_v_, nn::adam_args(adam_, alpha_steps_));
+    }
+
+    if (step % target_every_ == 0) {
+      st.target_updated = true;
+      q1_target_.polyak_update(pool_, q1_, tau_);
+      q2_target_.polyak_update(pool_, q2_, tau_);
+    }
+    return st;
+  }
+
+  // Dense-layer FLOPs of one update with or without the actor step (elementwise work left out).
+  double update_flops(bool actor_step) const noexcept {
+    const int B = batch_rows_;
+    double f = dense_flops(Actor::kShapes, B, Pass::forward);             // pi(s')
+    f += 2 * dense_flops(Critic::kShapes, B, Pass::forward);              // Qt1, Qt2
+    f += 2 * dense_flops(Critic::kShapes, B, Pass::train);                // Q1, Q2 step
+    if (actor_step) {
+      f += dense_flops(Actor::kShapes, B, Pass::train);                   // pi(s) step
+      f += 2 * dense_flops(Critic::kShapes, B, Pass::input_gradient);     // dQ/da at a~
+    }
+    return f;
+  }
+
+  float alpha() const noexcept { return std::exp(log_alpha_); }
+  float log_alpha() const noexcept { return log_alpha_; }
+  float target_entropy() const noexcept { return target_entropy_; }
+  int batch_rows() const noexcept { return batch_rows_; }
+  Actor& actor() noexcept { return actor_; }
+  Critic& q1() noexcept { return q1_; }
+  Critic& q2() noexcept { return q2_; }
+  Critic& q1_target() noexcept { return q1_target_; }
+  Critic& q2_target() noexcept { return q2_target_; }
+  const Arena& arena() const noexcept { return arena_; }
+
+  // Behaviour checkpoint sections: "sac.meta" (i32 S, A, H; f32 log_alpha), "actor",
+  // "critic.q1", "critic.q2" (Mlp::save_params images).
+  void save(CheckpointWriter& w) const {
+    SectionWriter meta;
+    meta.put<std::int32_t>(S);
+    meta.put<std::int32_t>(A);
+    meta.put<std::int32_t>(H);
+    meta.put<float>(log_alpha_);
+    w.add("sac.meta", meta);
+    std::vector<std::byte> bytes;
+    actor_.save_params(bytes);
+    w.add("actor", bytes);
+    bytes.clear();
+    q1_.save_params(bytes);
+    w.add("critic.q1", bytes);
+    bytes.clear();
+    q2_.save_params(bytes);
+    w.add("critic.q2", bytes);
+  }
+  // Loads what save() wrote (the targets become copies of the critics); throws csro::Error
+  // naming the checkpoint on any mismatch.
+  void load(const Checkpoint& c) {
+    c.require({"sac.meta", "actor", "critic.q1", "critic.q2"});
+    SectionReader meta = c.reader("sac.meta");
+    const std::int32_t s = meta.get<std::int32_t>(), a = meta.get<std::int32_t>(),
+                       h = meta.get<std::int32_t>();
+    const float la = meta.get<float>();
+    meta.finish();
+    if (s != S || a != A || h != H) {
+      ErrorInfo info;
+      info.file = c.origin();
+      info.key = "sac.meta";
+      info.expected = "obs/act/hidden " + std::to_string(S) + "/" + std::to_string(A) + "/" +
+                      std::to_string(H);
+      info.found = std::to_string(s) + "/" + std::to_string(a) + "/" + std::to_string(h);
+      throw Error(info);
+    }
+    actor_.load_params(c.section("actor"), c.origin());
+    q1_.load_params(c.section("critic.q1"), c.origin());
+    q2_.load_params(c.section("critic.q2"), c.origin());
+    q1_target_.copy_params_from(q1_);
+    q2_target_.copy_params_from(q2_);
+    log_alpha_ = la;
+  }
+
+ private:
+  float alpha_value() const noexcept {
+    float out = 0.0f;
+    kernels::active().exp(1, &log_alpha_, &out);
+    return out;
+  }
+
+  // actor output rows x 2A -> log_std (rows x A); tanh(x) kept in tanh_out for the backward
+  void log_std_map(int rows, const float* out, float* ls, float* tanh_out) const noexcept {
+    const kernels::KernelTable& k = kernels::active();
+    for (int r = 0; r < rows; ++r) {
+      k.tanh(A, out + static_cast<std::size_t>(r) * 2 * A + A, tanh_out + r * A);
+      for (int d = 0; d < A; ++d) {
+        const std::size_t i = static_cast<std::size_t>(r) * A + d;
+        ls[i] = ls_min_ + ls_half_ * (tanh_out[i] + 1.0f);
+      }
+    }
+  }
+
+  // actor forward on obs (batch rows, on actor_tape_), then the tanh-Gaussian sample with eps:
+  // fills mean_, tanh_ls_, log_std_, u_, a_, logp_.
+  void policy_sample(const float* obs, const float* eps) noexcept {
+    const int B = batch_rows_;
+    actor_.core().forward(pool_, obs, B, actor_tape_);
+    const float* out = actor_tape_.y[Actor::kLayers - 1];
+    for (int r = 0; r < B; ++r)
+      for (int d = 0; d < A; ++d)
+        mean_[static_cast<std::size_t>(r) * A + d] = out[static_cast<std::size_t>(r) * 2 * A + d];
+    log_std_map(B, out, log_std_, tanh_ls_);
+    kernels::active().tanh_gaussian_forward(B, A, mean_, log_std_, eps, u_, a_, logp_);
+  }
+
+  // x_sa_ = [obs, act] row by row
+  void concat(const float* obs, const float* act) noexcept {
+    for (std::size_t r = 0; r < static_cast<std::size_t>(batch_rows_); ++r) {
+      float* x = x_sa_ + r * (S + A);
+      for (int i = 0; i < S; ++i) x[i] = obs[r * S + i];
+      for (int i = 0; i < A; ++i) x[S + i] = act[r * A + i];
+    }
+  }
+
+  int batch_rows_;
+  Arena arena_;
+  nn::AdamConfig adam_;
+  ThreadPool pool_{1};
+  Actor actor_;
+  Critic q1_, q2_, q1_target_, q2_target_;
+  nn::TapeCore actor_tape_, act_tape_, q1_tape_, q2_tape_, q1t_tape_, q2t_tape_;
+  Rng noise_;
+  float discount_;
+  double tau_;
+  float target_entropy_;
+  float ls_min_, ls_half_;
+  int actor_every_, target_every_;
+  float log_alpha_;
+  float alpha_m_ = 0.0f, alpha_v_ = 0.0f;
+  std::int64_t alpha_steps_ = 0;
+
+  SacBatch batch_;
+  float *x_sa_ = nullptr, *eps_next_ = nullptr, *eps_pi_ = nullptr;
+  float *mean_ = nullptr, *tanh_ls_ = nullptr, *log_std_ = nullptr, *u_ = nullptr, *a_ = nullptr;
+  float *logp_ = nullptr, *target_ = nullptr, *dq1_ = nullptr, *dq2_ = nullptr;
+  float *dx1_ = nullptr, *dx2_ = nullptr, *grad_a_ = nullptr, *grad_logp_ = nullptr;
+  float *grad_mean_ = nullptr, *grad_ls_ = nullptr, *d_out_ = nullptr, *one_ = nullptr;
+};
+
+}  // namespace csro::rl
