@@ -51,6 +51,9 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
     throw Error({.file = dir.string(), .message = "cannot create the run directory: " + ec.message(),
                  .exit_code = 1});
   config::write_resolved(cfg, dir);
+  // a killed run may have left half-written temporaries; their complete versions get rewritten
+  for (const char* sub : {"", "checkpoints", "behavior"}) remove_stale_temporaries(dir / sub);
+  remove_stale_temporaries(collect::dataset_dir(cfg, dir));
 }
 
 template <class E>

@@ -67,4 +67,22 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view bytes
   }
 }
 
+int remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return 0;
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const std::string name = entry.path().filename().string();
+    const auto pos = name.rfind(".tmp");
+    if (pos == std::string::npos || pos == 0) continue;
+    const std::string rest = name.substr(pos + 4);
+    const bool pid_suffix = rest.size() > 1 && rest[0] == '.' &&
+                            rest.find_first_not_of("0123456789", 1) == std::string::npos;
+    if (!rest.empty() && !pid_suffix) continue;
+    if (std::filesystem::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
+}
+
 }  // namespace csro

@@ -12,4 +12,9 @@ namespace csro {
 // removing the temporary; `path` itself is then left as it was.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+// Removes the temporaries a killed writer can leave in `dir` ("<name>.tmp" and
+// "<name>.tmp.<pid>", not recursive), so a resumed run ends with the same files as an
+// uninterrupted one. A missing directory is fine. Returns how many were removed.
+int remove_stale_temporaries(const std::filesystem::path& dir);
+
 }  // namespace csro

@@ -44,6 +44,21 @@ struct Scratch {
 }  // namespace
 
 TEST_SUITE("unit") {
+  TEST_CASE("atomic file: stale temporaries of a killed writer are removed and nothing else") {
+    Scratch s;
+    for (const char* name : {"latest.ckpt.tmp.4242", "task_00.h5.tmp", "progress.csv", "notes.tmpl",
+                             "a.tmp.12x", "keep.tmp.txt"})
+      std::ofstream(s.dir / name) << "x";
+    CHECK(csro::remove_stale_temporaries(s.dir) == 2);
+    CHECK_FALSE(fs::exists(s.dir / "latest.ckpt.tmp.4242"));
+    CHECK_FALSE(fs::exists(s.dir / "task_00.h5.tmp"));
+    CHECK(fs::exists(s.dir / "progress.csv"));
+    CHECK(fs::exists(s.dir / "notes.tmpl"));
+    CHECK(fs::exists(s.dir / "a.tmp.12x"));
+    CHECK(fs::exists(s.dir / "keep.tmp.txt"));
+    CHECK(csro::remove_stale_temporaries(s.dir / "missing") == 0);
+  }
+
   TEST_CASE("atomic file: writes and replaces whole files and leaves no temporary") {
     Scratch s;
     const fs::path p = s.dir / "out.bin";

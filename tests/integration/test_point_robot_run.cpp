@@ -26,8 +26,10 @@ namespace {
 const std::string kBinary = std::string(CSRO_BINARY_DIR) + "/csro";
 const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
 
-// A few hundred steps of everything: 40 SAC agents of 300 steps, 2 meta-training iterations.
+// A few hundred steps of everything: 12 tasks (9 train, test tasks 2 6 10), SAC agents of 300
+// steps, 3 meta-training iterations of 4 steps.
 const std::vector<std::string> kTiny = {
+    "env.n_tasks=12", "env.n_train_tasks=9", "env.n_eval_tasks=3",
     "collect.hidden_size=256", "collect.batch_size=32", "collect.total_steps=300",
     "collect.seed_steps=100", "collect.eval_every=100", "collect.det_eval_episodes=1",
     "collect.sample_eval_episodes=2", "data.train_epoch=[100, 300, 100]",
@@ -78,8 +80,16 @@ std::vector<std::pair<std::string, std::string>> fingerprint(const fs::path& dir
   std::sort(files.begin(), files.end());
   for (const auto& f : files) {
     const std::string rel = fs::relative(f, dir).string();
-    // wall-clock files and the human-readable results (they carry wall time) are excluded
+    // wall-clock files and results.json (it carries wall time) are excluded; config.toml also
+    // records util.threads and util.out_dir, which differ on purpose, so only its hash line counts
     if (rel.find("timing") != std::string::npos || rel == "results.json") continue;
+    if (rel == "config.toml") {
+      std::ifstream in(f);
+      std::string hash_line;
+      std::getline(in, hash_line);
+      out.emplace_back(rel, hash_line);
+      continue;
+    }
     out.emplace_back(rel, csro::sha256_file(f));
   }
   return out;
@@ -111,7 +121,7 @@ TEST_SUITE("integration") {
     INFO(rb.output);
     REQUIRE(rb.exit_code == 0);
     const auto fa = fingerprint(a), fb = fingerprint(b);
-    CHECK(fa.size() > 40);
+    CHECK(fa.size() > 12);
     CHECK(fa == fb);
 
     // re-running a finished directory does nothing new and changes nothing
