@@ -126,8 +126,15 @@ class Trainer {
     return b + floats * sizeof(float) + rl * A + 64 * Arena::kAlign;
   }
 
+  // FOCAL is this trainer without the min-MI term: algo.name = "focal" turns the CLUB net off
+  // whatever algo.use_club says, so the two are compared on identical data and seeds.
+  static config::AlgoConfig effective(config::AlgoConfig a) {
+    if (a.name == "focal") a.use_club = false;
+    return a;
+  }
+
   Trainer(const config::Config& cfg, std::uint64_t seed)
-      : cfg_(cfg.algo),
+      : cfg_(effective(cfg.algo)),
         arena_("csro.trainer", arena_bytes()),
         encoder_(arena_, "encoder", adam(cfg.algo.context_lr)),
         club_(arena_, "club", adam(cfg.algo.context_lr)),

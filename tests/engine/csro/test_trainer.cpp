@@ -26,7 +26,7 @@ csro::config::Config tiny_config(const std::string& algo = "csro") {
   cfg.env.n_eval_tasks = 10;
   cfg.algo.name = algo;
   cfg.algo.use_brac = false;
-  cfg.algo.use_club = algo == "csro";
+  cfg.algo.use_club = true;  // "focal" must switch it off by itself
   cfg.algo.meta_batch = 4;
   cfg.algo.embedding_batch_size = 32;
   cfg.algo.batch_size = 16;
