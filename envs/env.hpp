@@ -27,6 +27,15 @@ struct StepResult {
   bool truncated = false;   // the time limit (max_steps) was reached
 };
 
+// What defines a task family beyond the env type: how many tasks, and whether their parameters
+// are sampled (rand-params, random goals) from `seed` or laid on the family's even grid. Built
+// from [env] by the pipeline; envs read only this, never the config.
+struct TaskFamily {
+  int n_tasks = 40;
+  bool randomize = false;     // env.randomize_tasks
+  std::uint64_t seed = 1234;  // env.task_seed: the family's own sampler, not util.seed
+};
+
 // The deterministic source of reset noise: a function returning uniforms in [0, 1), so envs do
 // not depend on the engine's RNG type.
 struct UniformSource {
@@ -36,7 +45,8 @@ struct UniformSource {
 };
 
 template <class E>
-concept Env = requires(E env, const E& cenv, int task, const typename E::Act& act,
+concept Env = std::constructible_from<E, const TaskFamily&> &&
+              requires(E env, const E& cenv, int task, const typename E::Act& act,
                        UniformSource noise) {
   { E::kName } -> std::convertible_to<std::string_view>;
   { E::kObsDim } -> std::convertible_to<int>;

@@ -71,6 +71,13 @@
 
 namespace csro::collect {
 
+// The env's task family as [env] states it; collection, training and evaluation all build their
+// env from this, so they see the same tasks.
+inline envs::TaskFamily task_family(const config::EnvConfig& e) {
+  return {.n_tasks = e.n_tasks, .randomize = e.randomize_tasks,
+          .seed = static_cast<std::uint64_t>(e.task_seed)};
+}
+
 struct Options {
   bool progress = true;              // draw a Progress bar on progress_out
   std::FILE* progress_out = stderr;
@@ -184,7 +191,7 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
   const auto index = static_cast<std::uint64_t>(task);
   const Clock::time_point start = Clock::now();
 
-  E env(cfg.env.n_tasks);
+  E env(task_family(cfg.env));
   env.set_task(task);
   auto agent = std::make_unique<Agent>(c, seed, index);
   ReplayBuffer<S, A> replay(

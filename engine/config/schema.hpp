@@ -89,6 +89,7 @@ struct EnvConfig {
   int n_eval_tasks = 10;         ///< meta-test tasks
   bool interpolation = true;     ///< test tasks interleaved with training ones (spec 6.3)
   bool randomize_tasks = false;  ///< env_params.randomize_tasks: sample the task parameters
+  std::int64_t task_seed = 1234;  ///< seed of the task sampler when randomize_tasks (spec 2.7)
   int max_path_length = 200;     ///< P: episode limit (= max_episode_steps)
   int obs_dim = 0;               ///< S: observation width; 0 = not stated, use the compiled spec
   int act_dim = 0;               ///< A: action width; 0 = not stated, use the compiled spec
@@ -106,6 +107,7 @@ inline void describe(EnvConfig& c, FieldList& f) {
   f.add("n_eval_tasks", c.n_eval_tasks, {1, 100'000});
   f.add("interpolation", c.interpolation);
   f.add("randomize_tasks", c.randomize_tasks);
+  f.add("task_seed", c.task_seed, {0, 2'147'483'647});
   f.add("max_path_length", c.max_path_length, {1, 1'000'000});
   f.add("obs_dim", c.obs_dim, {0, 65'536});
   f.add("act_dim", c.act_dim, {0, 65'536});

@@ -198,7 +198,7 @@ class MetaRun {
   // The three protocols on every test task, cfg.algo.num_evals runs each.
   EvalSummary evaluate(int iteration) {
     EvalSummary out;
-    E env(cfg_.env.n_tasks);  // the same task family the datasets were collected on
+    E env(collect::task_family(cfg_.env));  // the same task family the datasets were collected on
     eval::Evaluator<E, Trainer> ev(*trainer_, pool_, D::kNextObs);
     const int tr = cfg_.algo.np_random_steps;
     const eval::Schedule sched{cfg_.algo.num_steps_per_eval, cfg_.algo.num_exp_traj_eval, tr};

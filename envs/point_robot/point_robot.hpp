@@ -25,6 +25,8 @@ class PointRobot {
 
   // n_tasks goals on the semicircle; 1 <= n_tasks <= kMaxTasks (the caller validates the config).
   explicit PointRobot(int n_tasks = 40);
+  // The goals are always the even grid: the reference's point robot has no random family.
+  explicit PointRobot(const TaskFamily& family) : PointRobot(family.n_tasks) {}
 
   int task_count() const noexcept { return n_tasks_; }
   int task() const noexcept { return task_; }
