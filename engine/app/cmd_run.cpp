@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "engine/app/commands.hpp"
 #include "engine/collect/collect.hpp"
@@ -79,12 +81,16 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
   const pipeline::EvalSummary last = run.train_and_evaluate(true);
   const auto t2 = std::chrono::steady_clock::now();
 
+  const E family(collect::task_family(cfg.env));  // for the task parameters of each test task
   nlohmann::json per_task = nlohmann::json::array();
-  for (const auto& ts : last.per_task)
+  for (const auto& ts : last.per_task) {
+    const std::span<const float> params = family.task_params(ts.task);
     per_task.push_back({{"task", ts.task},
+                        {"task_params", std::vector<float>(params.begin(), params.end())},
                         {"np_online", ts.by_protocol[static_cast<int>(eval::Protocol::np_online)]},
                         {"offline", ts.by_protocol[static_cast<int>(eval::Protocol::offline)]},
                         {"prior", ts.by_protocol[static_cast<int>(eval::Protocol::prior)]}});
+  }
   const double wall = std::chrono::duration<double>(t2 - t0).count();
   nlohmann::json results = {
       {"env", std::string(E::kName)},

@@ -53,6 +53,13 @@ struct Episode {
   std::vector<float> z;  // the z the episode was played with
 };
 
+// What a traced run saw, for plots (the seed's Figure 8): the next-observations of the context
+// transitions taken with uniform actions and with the policy, and the observations of the last
+// scored episode (its reset observation first). Rows of E::kObsDim floats.
+struct Trace {
+  std::vector<float> random_obs, policy_obs, eval_obs;
+};
+
 struct RunResult {
   std::vector<Episode> episodes;  // the evaluation (scored) episodes, in order
   float score() const { return episodes.empty() ? 0.0f : episodes.back().ret; }
@@ -74,8 +81,11 @@ class Evaluator {
       : agent_(agent), pool_(pool), next_obs_(next_obs_in_context),
         context_(static_cast<std::size_t>(kMaxContext) * C) {}
 
+  // trace: where to record what the run saw (nullptr: nothing is recorded)
   RunResult run(E& env, int task, Protocol protocol, const Schedule& sched, Rng& rng,
-                const TaskBuffer* offline_data) {
+                const TaskBuffer* offline_data, Trace* trace = nullptr) {
+    trace_ = trace;
+    if (trace_) *trace_ = {};
     env.set_task(task);
     rows_ = 0;
     std::fill(z_, z_ + L, 0.0f);
@@ -149,14 +159,20 @@ class Evaluator {
     ep.z.assign(z_, z_ + L);
     envs::UniformSource noise{&rng, detail::uniform01};
     typename E::Obs obs = env.reset(noise);
+    if (trace_ && !record) trace_->eval_obs.assign(obs.data(), obs.data() + S);
     typename E::Act a;
     for (int i = 0; i < max_steps; ++i) {
-      if (counter_base + i < random_until) {
+      const bool uniform = counter_base + i < random_until;
+      if (uniform) {
         for (int d = 0; d < A; ++d) a[d] = rng.uniform(-1.0f, 1.0f);
       } else {
         agent_.act(pool_, obs.data(), z_, deterministic, rng, a.data());
       }
       const auto r = env.step(a);
+      if (trace_) {
+        std::vector<float>& rows = !record ? trace_->eval_obs : uniform ? trace_->random_obs : trace_->policy_obs;
+        rows.insert(rows.end(), r.obs.data(), r.obs.data() + S);
+      }
       ep.ret += r.reward;
       ++ep.length;
       if (record) push_row(obs.data(), a.data(), r.reward, r.obs.data());
@@ -183,6 +199,7 @@ class Evaluator {
 
   Agent& agent_;
   ThreadPool& pool_;
+  Trace* trace_ = nullptr;
   bool next_obs_;
   std::vector<float> context_;
   int rows_ = 0;

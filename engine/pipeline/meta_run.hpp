@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,7 @@ struct EvalSummary {
   std::vector<TaskScores> per_task;
   float mean[3] = {0, 0, 0};
   std::string jsonl;  // one line per (task, protocol, run)
+  std::string trajectories;  // final evaluation only: one line per test task (np_online, run 0)
 };
 
 inline std::string progress_header() {
@@ -181,6 +183,7 @@ class MetaRun {
 
       write_file_atomic(dir_ / "progress.csv", progress);
       write_file_atomic(dir_ / "eval.jsonl", jsonl);
+      if (!last.trajectories.empty()) write_file_atomic(dir_ / "trajectories.jsonl", last.trajectories);
       if ((iteration + 1) % cfg_.util.checkpoint_every == 0 || iteration + 1 == iters)
         checkpoint(ckpt, iteration + 1, progress, jsonl, last);
     }
@@ -202,6 +205,9 @@ class MetaRun {
     eval::Evaluator<E, Trainer> ev(*trainer_, pool_, D::kNextObs);
     const int tr = cfg_.algo.np_random_steps;
     const eval::Schedule sched{cfg_.algo.num_steps_per_eval, cfg_.algo.num_exp_traj_eval, tr};
+    // the final evaluation keeps what np_online saw, for the context/trajectory plots
+    const bool trace = iteration + 1 == cfg_.algo.num_iterations;
+    eval::Trace seen;
     for (std::size_t i = 0; i < split_.eval.size(); ++i) {
       TaskScores ts;
       ts.task = split_.eval[i];
@@ -211,9 +217,11 @@ class MetaRun {
           const std::uint64_t index = (static_cast<std::uint64_t>(iteration) * 4096 + static_cast<std::uint64_t>(ts.task)) * 64 +
                                       static_cast<std::uint64_t>(run);
           Rng rng(static_cast<std::uint64_t>(cfg_.util.seed), fmt::format("eval.{}", eval::protocol_name(p)), index);
-          const eval::RunResult r = ev.run(env, ts.task, p, sched, rng, eval_[i].get());
+          const bool traced = trace && p == eval::Protocol::np_online && run == 0;
+          const eval::RunResult r = ev.run(env, ts.task, p, sched, rng, eval_[i].get(), traced ? &seen : nullptr);
           sum += r.score();
           out.jsonl += jsonl_line(iteration, ts.task, p, run, r);
+          if (traced) out.trajectories += trajectory_line(env, ts.task, sched.random_steps, r, seen);
         }
         ts.by_protocol[static_cast<int>(p)] = static_cast<float>(sum / cfg_.algo.num_evals);
       }
@@ -243,6 +251,28 @@ class MetaRun {
     nlohmann::json eps = nlohmann::json::array();
     for (const auto& ep : r.episodes) eps.push_back({{"return", ep.ret}, {"length", ep.length}, {"z", ep.z}});
     j["episodes"] = std::move(eps);
+    return j.dump() + "\n";
+  }
+
+  static std::string trajectory_line(const E& env, int task, int random_steps, const eval::RunResult& r,
+                                     const eval::Trace& seen) {
+    auto rows = [](const std::vector<float>& flat) {
+      nlohmann::json out = nlohmann::json::array();
+      for (std::size_t i = 0; i + E::kObsDim <= flat.size(); i += E::kObsDim)
+        out.push_back(std::vector<float>(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                                         flat.begin() + static_cast<std::ptrdiff_t>(i + E::kObsDim)));
+      return out;
+    };
+    const std::span<const float> params = env.task_params(task);
+    nlohmann::json j;
+    j["task"] = task;
+    j["task_params"] = std::vector<float>(params.begin(), params.end());
+    j["random_steps"] = random_steps;
+    j["random_context"] = rows(seen.random_obs);
+    j["policy_context"] = rows(seen.policy_obs);
+    j["trajectory"] = rows(seen.eval_obs);
+    j["return"] = r.score();
+    j["z"] = r.episodes.empty() ? std::vector<float>{} : r.episodes.back().z;
     return j.dump() + "\n";
   }
 
