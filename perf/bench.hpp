@@ -44,6 +44,8 @@ void bench_peaks(Context& ctx);
 void finish_percentages(Context& ctx);
 void bench_kernels(Context& ctx);
 void bench_nets(Context& ctx);
+void bench_csro_step(Context& ctx);   // bench_trainer.cpp
+void check_csro_step(Context& ctx);   // after finish_percentages
 
 // "machine": cpu model, cores, active kernel variant, compiler, build type, ...
 struct MachineInfo {

@@ -117,9 +117,12 @@ int main(int argc, char** argv) {
   bench_kernels(ctx);
   std::fprintf(stderr, "nets...\n");
   bench_nets(ctx);
+  std::fprintf(stderr, "csro step...\n");
+  bench_csro_step(ctx);
   std::fprintf(stderr, "fma peaks again...\n");
   bench_peaks(ctx);
   finish_percentages(ctx);
+  check_csro_step(ctx);
 
   auto show = [&](const Table& t) { return ctx.opt.markdown ? t.markdown() : t.str(); };
   std::printf("%s\n", show(ctx.peak_table).c_str());
