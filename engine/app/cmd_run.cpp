@@ -4,7 +4,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -54,12 +59,14 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
                  .exit_code = 1});
   config::write_resolved(cfg, dir);
   // a killed run may have left half-written temporaries; their complete versions get rewritten
-  for (const char* sub : {"", "checkpoints", "behavior"}) remove_stale_temporaries(dir / sub);
-  remove_stale_temporaries(collect::dataset_dir(cfg, dir));
+  for (const char* sub : {"", "checkpoints"}) remove_stale_temporaries(dir / sub);
+  const fs::path cdir = collect::collection_dir(cfg, dir);
+  for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(cdir / sub);
 }
 
+// interactive: progress bars and the final table (off for the parallel jobs of a sweep).
 template <class E>
-int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir) {
+int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, bool interactive = true) {
   using D = typename LearnerDims<E>::type;
   ThreadPool pool(cfg.util.threads);
   meta::Trainer<D>::check_config(cfg, file);  // before any long work
@@ -69,7 +76,7 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
                cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed), dir.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
   collect::Options copt;
-  copt.progress = true;
+  copt.progress = interactive;
   const collect::Result collected = collect::collect<E>(cfg, pool, dir, copt);
   const auto t1 = std::chrono::steady_clock::now();
   std::fprintf(stderr, "csro: collect done: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates\n",
@@ -78,7 +85,7 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
 
   pipeline::MetaRun<E, D> run(cfg, file, dir, pool);
   run.load_datasets();
-  const pipeline::EvalSummary last = run.train_and_evaluate(true);
+  const pipeline::EvalSummary last = run.train_and_evaluate(interactive);
   const auto t2 = std::chrono::steady_clock::now();
 
   const E family(collect::task_family(cfg.env));  // for the task parameters of each test task
@@ -108,6 +115,7 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
        {{"collect", std::chrono::duration<double>(t1 - t0).count()},
         {"train_eval", std::chrono::duration<double>(t2 - t1).count()}}}};
   write_file_atomic(dir / "results.json", results.dump(2) + "\n");
+  if (!interactive) return 0;
 
   std::printf("\n%s / %s / seed %lld  (test tasks, last iteration, mean of %d runs each)\n",
               std::string(E::kName).c_str(), cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed),
@@ -122,8 +130,180 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
   return 0;
 }
 
+// --out names the run directory itself; otherwise each (config, algo, seed) gets its own folder
+// under util.out_dir.
+fs::path run_dir_of(const Globals& globals, const config::Config& cfg, const std::string& file) {
+  const bool out_given = globals.out_opt != nullptr && globals.out_opt->count() > 0;
+  return out_given ? fs::path(cfg.util.out_dir)
+                   : fs::path(cfg.util.out_dir) /
+                         fmt::format("{}-{}-seed{}", fs::path(file).stem().string(), cfg.algo.name, cfg.util.seed);
+}
+
+template <class F>
+void visit_env(const config::Config& cfg, const std::string& file, F&& f) {
+  if (!envs::visit(cfg.env.name, f))
+    throw Error({.file = file, .key = "env.name", .expected = envs::known_env_names(), .found = cfg.env.name});
+}
+
+// `csro collect`: only the first stage, e.g. to share one collection between algorithms.
+template <class E>
+int collect_only(const config::Config& cfg, const fs::path& dir) {
+  ThreadPool pool(cfg.util.threads);
+  claim_run_dir(cfg, dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  const collect::Result collected = collect::collect<E>(cfg, pool, dir, collect::Options{});
+  std::printf("collect: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates; datasets in %s\n",
+              collected.timing.size(), collected.skipped.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), collected.update_gflops(),
+              collect::dataset_dir(cfg, dir).string().c_str());
+  return 0;
+}
+
+// "0-7", "0,3,5" or "2" -> the seeds; throws a usage error naming --seeds.
+std::vector<std::int64_t> parse_seeds(const std::string& text) {
+  std::vector<std::int64_t> out;
+  auto bad = [&] {
+    return Error({.key = "--seeds", .expected = "a seed, a range A-B (A <= B) or a comma list, e.g. 0-7 or 0,2,5",
+                  .found = text});
+  };
+  std::stringstream parts(text);
+  std::string part;
+  while (std::getline(parts, part, ',')) {
+    long long a = 0, b = 0;
+    char dash = 0, rest = 0;
+    const int n = std::sscanf(part.c_str(), "%lld%c%lld%c", &a, &dash, &b, &rest);
+    if (n == 1 && a >= 0) out.push_back(a);
+    else if (n == 3 && dash == '-' && a >= 0 && a <= b && b - a < 10'000)
+      for (long long v = a; v <= b; ++v) out.push_back(v);
+    else throw bad();
+  }
+  if (out.empty()) throw bad();
+  return out;
+}
+
+std::vector<std::string> parse_algos(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream parts(text);
+  std::string part;
+  while (std::getline(parts, part, ','))
+    if (!part.empty()) out.push_back(part);
+  if (out.empty())
+    throw Error({.key = "--algos", .expected = "a comma list of csro, focal, offpearl", .found = text});
+  return out;
+}
+
+struct SweepPair {
+  config::Config cfg;
+  fs::path dir;
+};
+
+// `csro sweep`: one collection in <root>/collect shared by every (algo, seed) run in
+// <root>/<stem>-<algo>-seed<S>. A run's bytes do not depend on its thread count or its data.dir
+// (neither is in the config hash), so each equals `csro run CONFIG --seed S --set algo.name=A`.
+// `configs` holds each run's config as `csro run` would resolve it (algo-major, seed-minor).
+template <class E>
+int sweep(std::vector<config::Config> configs, const std::string& file, const fs::path& root,
+          const std::vector<std::string>& algos, const std::vector<std::int64_t>& seeds, int jobs) {
+  using D = typename LearnerDims<E>::type;
+  const std::string stem = fs::path(file).stem().string();
+  const fs::path cdir = root / "collect";
+  const int threads = configs.front().util.threads;
+  const int per_job = std::max(1, threads / jobs);
+  std::vector<SweepPair> pairs;
+  for (config::Config& c : configs) {
+    meta::Trainer<D>::check_config(c, file);  // before any long work
+    c.util.threads = per_job;
+    c.data.dir = cdir.string();
+    const fs::path dir = root / fmt::format("{}-{}-seed{}", stem, c.algo.name, c.util.seed);
+    pairs.push_back({std::move(c), dir});
+  }
+
+  std::fprintf(stderr, "csro: sweep %s: %zu runs (%zu algos x %zu seeds), %d at a time with %d threads each, in %s\n",
+               file.c_str(), pairs.size(), algos.size(), seeds.size(), jobs, per_job, root.string().c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    std::error_code ec;
+    fs::create_directories(cdir, ec);
+    if (ec)
+      throw Error({.file = cdir.string(), .message = "cannot create the collection directory: " + ec.message(),
+                   .exit_code = 1});
+    for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(cdir / sub);
+    ThreadPool pool(threads);
+    const collect::Result c = collect::collect<E>(pairs.front().cfg, pool, root, collect::Options{});
+    std::fprintf(stderr, "csro: sweep collect done: %zu tasks collected, %zu found complete, %.1f s\n", c.timing.size(),
+                 c.skipped.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+
+  // the runs, `jobs` at a time; the first error stops handing out new runs and is rethrown
+  std::atomic<std::size_t> next{0}, finished{0};
+  std::mutex report;
+  std::exception_ptr error;
+  const auto t1 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < pairs.size();) {
+      {
+        std::lock_guard lock(report);
+        if (error) return;
+      }
+      try {
+        run_pipeline<E>(pairs[i].cfg, file, pairs[i].dir, jobs == 1);
+      } catch (...) {
+        std::lock_guard lock(report);
+        if (!error) error = std::current_exception();
+        return;
+      }
+      std::lock_guard lock(report);
+      const std::size_t done = ++finished;
+      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      std::fprintf(stderr, "csro: sweep %zu/%zu runs done (%s seed %lld), %.0f s, eta %.0f s\n", done, pairs.size(),
+                   pairs[i].cfg.algo.name.c_str(), static_cast<long long>(pairs[i].cfg.util.seed), spent,
+                   spent / static_cast<double>(done) * static_cast<double>(pairs.size() - done));
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int j = 0; j < jobs; ++j) workers.emplace_back(worker);
+  for (auto& t : workers) t.join();
+  if (error) std::rethrow_exception(error);
+
+  // sweep.csv and the table: final test return per run, then mean and std over seeds per algo
+  std::string csv = "algo,seed,np_online,offline,prior,wall_seconds\n";
+  std::printf("\n%s: final test return over %zu seeds (mean +- std, std over seeds with n-1)\n", stem.c_str(),
+              seeds.size());
+  std::printf("%-10s %20s %20s %20s\n", "algo", "np_online", "offline", "prior");
+  for (const std::string& algo : algos) {
+    std::vector<double> v[3];
+    for (const SweepPair& p : pairs) {
+      if (p.cfg.algo.name != algo) continue;
+      std::ifstream in(p.dir / "results.json");
+      const nlohmann::json r = nlohmann::json::parse(in);
+      const auto& tr = r.at("test_return");
+      const double np = tr.at("np_online"), off = tr.at("offline"), pr = tr.at("prior");
+      v[0].push_back(np);
+      v[1].push_back(off);
+      v[2].push_back(pr);
+      csv += fmt::format("{},{},{},{},{},{:.1f}\n", algo, p.cfg.util.seed, np, off, pr, r.at("wall_seconds").get<double>());
+    }
+    std::string cells[3];
+    for (int k = 0; k < 3; ++k) {
+      double mean = 0, var = 0;
+      for (double x : v[k]) mean += x;
+      mean /= static_cast<double>(v[k].size());
+      for (double x : v[k]) var += (x - mean) * (x - mean);
+      const double sd = v[k].size() > 1 ? std::sqrt(var / static_cast<double>(v[k].size() - 1)) : 0.0;
+      cells[k] = fmt::format("{:.2f} +- {:.2f}", mean, sd);
+    }
+    std::printf("%-10s %20s %20s %20s\n", algo.c_str(), cells[0].c_str(), cells[1].c_str(), cells[2].c_str());
+  }
+  write_file_atomic(root / "sweep.csv", csv);
+  std::printf("wall %.1f s; per run results in %s/*/results.json, summary in %s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), root.string().c_str(),
+              (root / "sweep.csv").string().c_str());
+  return 0;
+}
+
 }  // namespace
 
+// Registers `run`, `collect` and `sweep` (the pipeline commands share the run-directory rules).
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out) {
   auto* cmd = root.add_subcommand(
       "run", "collect datasets, meta-train and meta-test one config (resumes an existing --out)");
@@ -133,20 +313,65 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
   cmd->add_option("config", *file, "config file (default: configs/point_robot_quick.toml)");
   out.push_back({cmd, [&globals, file]() -> int {
                    const config::Config cfg = globals.resolve_config(*file);
-                   // --out names the run directory itself; otherwise each (config, algo, seed)
-                   // gets its own folder under util.out_dir
-                   const bool out_given = globals.out_opt != nullptr && globals.out_opt->count() > 0;
-                   const fs::path dir =
-                       out_given ? fs::path(cfg.util.out_dir)
-                                 : fs::path(cfg.util.out_dir) /
-                                       fmt::format("{}-{}-seed{}", fs::path(*file).stem().string(),
-                                                   cfg.algo.name, cfg.util.seed);
                    int rc = 2;
-                   if (!envs::visit(cfg.env.name, [&]<class E>(std::type_identity<E>) {
-                         rc = run_pipeline<E>(cfg, *file, dir);
-                       }))
-                     throw Error({.file = *file, .key = "env.name", .expected = envs::known_env_names(),
-                                  .found = cfg.env.name});
+                   visit_env(cfg, *file, [&]<class E>(std::type_identity<E>) {
+                     rc = run_pipeline<E>(cfg, *file, run_dir_of(globals, cfg, *file));
+                   });
+                   return rc;
+                 }});
+
+  auto* col = root.add_subcommand("collect", "only collect the offline datasets of one config (resumable)");
+  col->fallthrough();
+  col->footer("Global options (--set, --threads, --seed, --out, --kernels): see csro --help");
+  auto cfile = std::make_shared<std::string>();
+  col->add_option("config", *cfile, "config file")->required();
+  out.push_back({col, [&globals, cfile]() -> int {
+                   const config::Config cfg = globals.resolve_config(*cfile);
+                   int rc = 2;
+                   visit_env(cfg, *cfile, [&]<class E>(std::type_identity<E>) {
+                     rc = collect_only<E>(cfg, run_dir_of(globals, cfg, *cfile));
+                   });
+                   return rc;
+                 }});
+
+  struct SweepArgs {
+    std::string file, seeds = "0-7", algos = "csro,focal,offpearl";
+    int jobs = 1;
+  };
+  auto sw = root.add_subcommand(
+      "sweep", "every (algo, seed) run of one config on one shared collection, resumable, in parallel");
+  sw->fallthrough();
+  sw->footer("Runs go to <--out or util.out_dir>/<stem>-sweep/<stem>-<algo>-seed<S>; the datasets to .../collect.\n"
+             "Global options (--set, --threads, --out, --kernels): see csro --help");
+  auto args = std::make_shared<SweepArgs>();
+  sw->add_option("config", args->file, "config file")->required();
+  sw->add_option("--seeds", args->seeds, "seeds: A-B, a comma list, or one (default 0-7)");
+  sw->add_option("--algos", args->algos, "comma list of csro, focal, offpearl (default: all three)");
+  sw->add_option("--jobs", args->jobs, "runs at a time; --threads are split between them (default 1)")
+      ->check(CLI::Range(1, 64));
+  out.push_back({sw, [&globals, args]() -> int {
+                   if (globals.seed_opt != nullptr && globals.seed_opt->count() > 0)
+                     throw Error({.key = "--seed", .expected = "--seeds with sweep", .found = "--seed"});
+                   const auto seeds = parse_seeds(args->seeds);
+                   const auto algos = parse_algos(args->algos);
+                   // each run's config exactly as `csro run --seed S --set algo.name=A` resolves it
+                   std::vector<config::Config> configs;
+                   for (const std::string& algo : algos)
+                     for (std::int64_t seed : seeds) {
+                       Globals g = globals;
+                       g.sets.push_back("algo.name=" + algo);
+                       g.sets.push_back(fmt::format("util.seed={}", seed));
+                       configs.push_back(g.resolve_config(args->file));
+                     }
+                   const config::Config& cfg = configs.front();
+                   const bool out_given = globals.out_opt != nullptr && globals.out_opt->count() > 0;
+                   const fs::path sweep_dir = out_given ? fs::path(cfg.util.out_dir)
+                                                        : fs::path(cfg.util.out_dir) /
+                                                              (fs::path(args->file).stem().string() + "-sweep");
+                   int rc = 2;
+                   visit_env(cfg, args->file, [&]<class E>(std::type_identity<E>) {
+                     rc = sweep<E>(configs, args->file, sweep_dir, algos, seeds, args->jobs);
+                   });
                    return rc;
                  }});
 }

@@ -65,7 +65,7 @@ std::string dataset_hash(const config::Config& cfg) {
   copy.data.dir = defaults.dir;
   copy.data.n_trj = defaults.n_trj;
   copy.data.replay_buffer_size = defaults.replay_buffer_size;
-  static constexpr std::string_view kTables[] = {"env", "data", "collect", "util"};
+  static constexpr std::string_view kTables[] = {"env", "data", "collect"};
   return config::hash_hex(copy, kTables);
 }
 
@@ -79,8 +79,12 @@ std::vector<std::int64_t> dataset_labels(const config::Config& cfg) {
   return out;
 }
 
+fs::path collection_dir(const config::Config& cfg, const fs::path& run_dir) {
+  return cfg.data.dir.empty() ? run_dir : fs::path(cfg.data.dir);
+}
+
 fs::path dataset_dir(const config::Config& cfg, const fs::path& run_dir) {
-  return cfg.data.dir.empty() ? run_dir / "datasets" : fs::path(cfg.data.dir);
+  return collection_dir(cfg, run_dir) / "datasets";
 }
 
 fs::path dataset_path(const config::Config& cfg, const fs::path& run_dir, int task) {

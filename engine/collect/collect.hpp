@@ -20,16 +20,17 @@
 //     deterministic ones when data.sample is false) with behavior_step = S, and writes the
 //     behaviour checkpoint.
 //
-// Outputs (run_dir is the run directory):
-//   <dataset dir>/task_<NN>.h5              data.dir, or <run_dir>/datasets when it is ""
-//   <run_dir>/behavior/task_<NN>_step_<S>.ckpt   actor and critics (SacAgent::save)
-//   <run_dir>/behavior/task_<NN>.csv        the task's evaluation rows (read back on resume)
-//   <run_dir>/collect.csv                   task,label,step,det_return,sample_return_mean
+// Outputs, in the collection directory <cdir> = data.dir, or the run directory when it is "" (a
+// sweep points every (algo, seed) run at one collection this way):
+//   <cdir>/datasets/task_<NN>.h5            the offline dataset
+//   <cdir>/behavior/task_<NN>_step_<S>.ckpt actor and critics (SacAgent::save)
+//   <cdir>/behavior/task_<NN>.csv           the task's evaluation rows (read back on resume)
+//   <cdir>/collect.csv                      task,label,step,det_return,sample_return_mean
 //                                           (sorted by task and label; deterministic)
-//   <run_dir>/collect_timing.csv            wall-clock and throughput, per task of this run
+//   <cdir>/collect_timing.csv               wall-clock and throughput, per task of this run
 // A task's dataset is written last, so its presence marks the task done.
 //
-// Determinism: each task's randomness comes only from Rng streams keyed by (util.seed, purpose,
+// Determinism: each task's randomness comes only from Rng streams keyed by (collect.seed, purpose,
 // task) (purposes "collect.init", "collect.update", "collect.replay", "collect.explore",
 // "collect.reset", "collect.eval", "collect.eval_reset"), and each agent computes on its own
 // ThreadPool(1), so every file above except collect_timing.csv has the same bytes for any
@@ -37,7 +38,8 @@
 //
 // Resume: a task whose dataset exists with this config's dataset hash (and whose task log
 // exists) is skipped; a dataset written by another config is an error naming the file, never
-// overwritten. The dataset hash covers [env], [collect], util.seed and the [data] keys that
+// overwritten. The dataset hash covers [env], [collect] (collect.seed, not util.seed: the
+// learner's seeds share one collection, as in the reference) and the [data] keys that
 // shape what is written (sample, train_epoch, eval_epoch), not data.dir, n_trj or
 // replay_buffer_size, which only the loader reads.
 #pragma once
@@ -129,6 +131,8 @@ void check_config(const config::Config& cfg, const EnvShape& env);
 std::string dataset_hash(const config::Config& cfg);
 // The sorted union of the labels of data.train_epoch and data.eval_epoch.
 std::vector<std::int64_t> dataset_labels(const config::Config& cfg);
+// data.dir, or run_dir when it is "": where every output of collection goes.
+std::filesystem::path collection_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
 std::filesystem::path dataset_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
 std::filesystem::path dataset_path(const config::Config& cfg, const std::filesystem::path& run_dir,
                                    int task);
@@ -187,7 +191,7 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
   constexpr int S = E::kObsDim, A = E::kActDim;
   using Agent = rl::SacAgent<S, A, H>;
   const config::CollectConfig& c = cfg.collect;
-  const auto seed = static_cast<std::uint64_t>(cfg.util.seed);
+  const auto seed = static_cast<std::uint64_t>(cfg.collect.seed);
   const auto index = static_cast<std::uint64_t>(task);
   const Clock::time_point start = Clock::now();
 
@@ -413,7 +417,7 @@ Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesyste
     }
   }
   return detail::dispatch_hidden<E>(
-      cfg, pool, run_dir, opt,
+      cfg, pool, collection_dir(cfg, run_dir), opt,
       std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});
 }
 

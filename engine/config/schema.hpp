@@ -214,7 +214,7 @@ inline void describe(AlgoConfig& c, FieldList& f) {
 // ---- [data]: which offline transitions exist and which are loaded (spec 7.1-7.2) -----------
 
 struct DataConfig {
-  std::string dir = "";  ///< dataset folder; "" = <util.out_dir>/datasets
+  std::string dir = "";  ///< collection folder (datasets/, behavior/, collect.csv); "" = the run dir
   bool sample = true;    ///< load the stochastic rollouts (trj_evalsample), not eval
   int n_trj = 50;        ///< trajectories loaded per behaviour checkpoint
   std::vector<std::int64_t> train_epoch{100'000, 1'000'000,
@@ -237,6 +237,7 @@ inline void describe(DataConfig& c, FieldList& f) {
 // ---- [collect]: one SAC behaviour agent per task (spec 7.1, Yarats' pytorch_sac) -----------
 
 struct CollectConfig {
+  std::int64_t seed = 0;                       ///< root of the collection's RNG streams (not util.seed)
   int hidden_size = 1024;                      ///< width of the actor and critic hidden layers
   int hidden_layers = 2;                       ///< hidden layers of the actor and of each critic
   double lr = 1e-4;                            ///< Adam lr of actor, critics and log-temperature
@@ -274,6 +275,7 @@ inline void describe(CollectConfig& c, FieldList& f) {
   f.add("actor_update_every", c.actor_update_every, {1, 1'000'000});
   f.add("log_std_min", c.log_std_min, {-100.0, 100.0});
   f.add("log_std_max", c.log_std_max, {-100.0, 100.0});
+  f.add("seed", c.seed, {0, kBig});
   f.add("total_steps", c.total_steps, {1, kBig});
   f.add("seed_steps", c.seed_steps, {0, kBig});
   f.add("eval_every", c.eval_every, {1, kBig});

@@ -1,5 +1,6 @@
 #include "engine/core/atomic_file.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -24,7 +25,9 @@ namespace {
 }  // namespace
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
-  const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  // unique per process and per call: two threads of a sweep may write the same file at once
+  static std::atomic<unsigned long> counter{0};
+  const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail(path, "create temporary", errno);
 
@@ -78,7 +81,7 @@ int remove_stale_temporaries(const std::filesystem::path& dir) {
     if (pos == std::string::npos || pos == 0) continue;
     const std::string rest = name.substr(pos + 4);
     const bool pid_suffix = rest.size() > 1 && rest[0] == '.' &&
-                            rest.find_first_not_of("0123456789", 1) == std::string::npos;
+                            rest.find_first_not_of("0123456789.", 1) == std::string::npos;
     if (!rest.empty() && !pid_suffix) continue;
     if (std::filesystem::remove(entry.path(), ec)) ++removed;
   }

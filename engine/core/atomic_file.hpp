@@ -1,4 +1,4 @@
-// Durable whole-file writes: the bytes go to "<path>.tmp.<pid>", are fsynced, and the temporary
+// Durable whole-file writes: the bytes go to "<path>.tmp.<pid>.<n>", are fsynced, and the temporary
 // is renamed over `path` (then the directory is fsynced), so a reader sees either the old file
 // or the complete new one, never a partial file, even if the process dies mid-write.
 #pragma once
@@ -13,7 +13,7 @@ namespace csro {
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
 // Removes the temporaries a killed writer can leave in `dir` ("<name>.tmp" and
-// "<name>.tmp.<pid>", not recursive), so a resumed run ends with the same files as an
+// "<name>.tmp.<pid>[.<n>]", not recursive), so a resumed run ends with the same files as an
 // uninterrupted one. A missing directory is fine. Returns how many were removed.
 int remove_stale_temporaries(const std::filesystem::path& dir);
 

@@ -166,11 +166,13 @@ TEST_SUITE("integration") {
     csro::ThreadPool pool(2);
     csro::collect::collect<PointRobot>(tiny(), pool, dir.path(), quiet());
     const std::string before = csro::sha256_file(dir / "datasets/task_00.h5");
-    // a loader-only key keeps the hash; a seed change does not
+    // loader-only keys and the learner's seed keep the hash (a sweep's seeds share one
+    // collection); the collection's own seed does not
     CHECK(csro::collect::dataset_hash(tiny({"data.n_trj=2"})) ==
           csro::collect::dataset_hash(tiny()));
+    CHECK(csro::collect::dataset_hash(tiny({"util.seed=3"})) == csro::collect::dataset_hash(tiny()));
     try {
-      csro::collect::collect<PointRobot>(tiny({"util.seed=1"}), pool, dir.path(), quiet());
+      csro::collect::collect<PointRobot>(tiny({"collect.seed=1"}), pool, dir.path(), quiet());
       FAIL("no error");
     } catch (const csro::Error& e) {
       CHECK(e.info().file.find("task_00.h5") != std::string::npos);
