@@ -155,6 +155,8 @@ struct AlgoConfig {
   double club_model_loss_weight = 10.0;       ///< w_vd: weight of the CLUB variational fit L_VD
   double club_loss_weight = 25.0;  ///< w_club: weight of L_minMI (the paper's lambda, see configs)
   double z_loss_weight = 10.0;     ///< w_z: weight of L_maxMI
+  double kl_lambda = 0.1;          ///< offpearl: weight of the KL of the posterior to the prior
+  double kl_prior_std = 0.05;      ///< offpearl: the prior's std s_p (FOCAL/CSRO helper; PEARL uses 1)
   bool allow_backward_z = false;   ///< let RL losses reach the encoder
   int num_steps_per_eval = 600;    ///< E: env steps per meta-test run
   int num_exp_traj_eval = 2;       ///< K: z is first inferred after K*P steps
@@ -204,6 +206,8 @@ inline void describe(AlgoConfig& c, FieldList& f) {
   f.add("club_model_loss_weight", c.club_model_loss_weight, {0.0, 1e9});
   f.add("club_loss_weight", c.club_loss_weight, {0.0, 1e9});
   f.add("z_loss_weight", c.z_loss_weight, {0.0, 1e9});
+  f.add("kl_lambda", c.kl_lambda, {0.0, 1e9});
+  f.add("kl_prior_std", c.kl_prior_std, {0.0, 1e9, true});
   f.add("allow_backward_z", c.allow_backward_z);
   f.add("num_steps_per_eval", c.num_steps_per_eval, {1, 100'000'000});
   f.add("num_exp_traj_eval", c.num_exp_traj_eval, {0, 1'000'000});

@@ -12,6 +12,12 @@
 // use_brac = false (the point robot) there is no dual critic, no divergence and no alpha update
 // (alpha has no effect there; the reference still trains them, spec 9.2).
 //
+// Offline PEARL (algo.name = "offpearl", ../shared/spec/baselines.md 2.2) is this trainer with
+// PEARL's probabilistic encoder in place of the CSRO one: 2L outputs per context row, a product of
+// Gaussians per task, z sampled from it; the encoder learns from kl_lambda * KL(posterior ||
+// N(0, s_p^2)) and from the Q loss (Q1 and Q2 see z with its gradient; V, the policy and the
+// target V see it detached). No CLUB and no FOCAL term. Its Z Loss column logs L_KL.
+//
 // Memory: every buffer and tape comes from one arena sized at construction for the compile-time
 // maxima (Dims). step() makes no heap allocation.
 #pragma once
@@ -71,6 +77,7 @@ class Trainer {
   static constexpr float kLogStdMin = -20.0f, kLogStdMax = 0.0f;  // spec 2 (CSRO clamps at 0)
 
   using Encoder = nn::Mlp<Act::tanh, C, D::EH, D::EH, D::EH, L>;
+  using PearlEncoder = nn::Mlp<Act::tanh, C, D::EH, D::EH, D::EH, 2 * L>;  // tanh on all 2L (2.2)
   using ClubNet = nn::Mlp<Act::tanh, D::kClubIn, D::EH, D::EH, D::EH, 2 * L>;
   using Policy = nn::Mlp<Act::identity, S + L, D::H, D::H, D::H, 2 * A>;
   using QNet = nn::Mlp<Act::identity, S + A + L, D::H, D::H, D::H, 1>;
@@ -108,9 +115,11 @@ class Trainer {
   static constexpr std::size_t arena_bytes() {
     constexpr std::size_t ctx = D::kMaxCtxRows, rl = D::kMaxRlRows;
     using nn::TapeMode;
-    std::size_t b = Encoder::kArenaBytes + ClubNet::kArenaBytes + Policy::kArenaBytes +
+    std::size_t b = Encoder::kArenaBytes + PearlEncoder::kArenaBytes + ClubNet::kArenaBytes + Policy::kArenaBytes +
                     2 * QNet::kArenaBytes + 2 * VNet::kArenaBytes;
     b += Encoder::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
+    b += PearlEncoder::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
+    b += PearlEncoder::template Tape<D::kMaxEvalContext>::arena_bytes(TapeMode::inference);
     b += ClubNet::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
     b += Policy::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
     b += 4 * QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
@@ -120,7 +129,7 @@ class Trainer {
     b += Policy::template Tape<1>::arena_bytes(TapeMode::inference);
     // plain buffers (see allocate_buffers), plus 64-byte rounding slack for each of them
     constexpr std::size_t sample = std::max(D::kMaxContext, D::kMaxBatch);
-    const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 2 * L +
+    const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 7 * L + D::kMaxEvalContext * L +
                                rl * (2 * S + A + 2 + 2 * (S + L) + 4 * (S + A + L) + 12 * A + 6) +
                                sample * (2 * S + A + 3);
     return b + floats * sizeof(float) + rl * A + 64 * Arena::kAlign;
@@ -128,15 +137,23 @@ class Trainer {
 
   // FOCAL is this trainer without the min-MI term: algo.name = "focal" turns the CLUB net off
   // whatever algo.use_club says, so the two are compared on identical data and seeds.
+  // Offline PEARL likewise fixes its flags (baselines.md section 1).
   static config::AlgoConfig effective(config::AlgoConfig a) {
     if (a.name == "focal") a.use_club = false;
+    if (a.name == "offpearl") {
+      a.use_club = false;
+      a.use_focal_cl = false;
+      a.allow_backward_z = true;
+    }
     return a;
   }
 
   Trainer(const config::Config& cfg, std::uint64_t seed)
       : cfg_(effective(cfg.algo)),
+        pearl_(cfg.algo.name == "offpearl"),
         arena_("csro.trainer", arena_bytes()),
         encoder_(arena_, "encoder", adam(cfg.algo.context_lr)),
+        pearl_encoder_(arena_, "pearl_encoder", adam(cfg.algo.context_lr)),
         club_(arena_, "club", adam(cfg.algo.context_lr)),
         policy_(arena_, "policy", adam(cfg.algo.policy_lr)),
         q1_(arena_, "q1", adam(cfg.algo.qf_lr)),
@@ -144,6 +161,7 @@ class Trainer {
         v_(arena_, "v", adam(cfg.algo.vf_lr)),
         v_target_(arena_, "v_target", adam(cfg.algo.vf_lr)),
         enc_tape_(arena_, "tape.encoder"),
+        pearl_tape_(arena_, "tape.pearl_encoder"),
         club_tape_(arena_, "tape.club"),
         policy_tape_(arena_, "tape.policy"),
         q1_tape_(arena_, "tape.q1"),
@@ -153,6 +171,7 @@ class Trainer {
         v_tape_(arena_, "tape.v"),
         v_target_tape_(arena_, "tape.v_target", nn::TapeMode::inference),
         eval_enc_tape_(arena_, "tape.eval_encoder", nn::TapeMode::inference),
+        eval_pearl_tape_(arena_, "tape.eval_pearl_encoder", nn::TapeMode::inference),
         eval_policy_tape_(arena_, "tape.eval_policy", nn::TapeMode::inference),
         rng_tasks_(seed, "train.meta_batch", 0),
         rng_sample_(seed, "train.sample", 0),
@@ -165,6 +184,7 @@ class Trainer {
     q2_.init(init);
     v_.init(init);
     v_target_.copy_params_from(v_);  // spec 2: the target starts as an exact copy
+    pearl_encoder_.init(init);       // last, so the other nets' initial weights do not depend on it
     allocate_buffers();
   }
 
@@ -180,9 +200,20 @@ class Trainer {
     for (int t = 0; t < T; ++t) sample_context(*train[static_cast<std::size_t>(batch_tasks_[t])], t, N);
     for (int t = 0; t < T; ++t) sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B);
 
-    // 3. encoder over the context; z_t = mean_j e_tj
-    const float* e = encoder_.forward(pool, ctx_, ctx_rows, enc_tape_);
-    task_means(e, T, N, z_);
+    // 3. encoder over the context; z_t = mean_j e_tj (offpearl: a sample of the task posterior)
+    const float* e = nullptr;
+    const float* pearl_out = nullptr;
+    if (pearl_) {
+      pearl_out = pearl_encoder_.forward(pool, ctx_, ctx_rows, pearl_tape_);
+      losses::pog_posterior(T, N, L, pearl_out, var_, post_mu_, post_var_);
+      for (int i = 0; i < T * L; ++i) {
+        z_eps_[i] = rng_noise_.normal();
+        z_[i] = post_mu_[i] + std::sqrt(post_var_[i]) * z_eps_[i];
+      }
+    } else {
+      e = encoder_.forward(pool, ctx_, ctx_rows, enc_tape_);
+      task_means(e, T, N, z_);
+    }
     build_rl_inputs(T, B);
 
     // policy on [s, sg z]: mean, clamped log-std, reparameterised sample
@@ -211,6 +242,40 @@ class Trainer {
     }
 
     // 9. encoder gradients: L_minMI with the updated, frozen q_psi, plus L_maxMI through z
+    // (offpearl: L_KL now, the Q loss's share after the Q backward in 10)
+    if (pearl_) {
+      pearl_encoder_.zero_grad();
+      st.z_loss = losses::kl_to_prior(T, L, post_mu_, post_var_, static_cast<float>(cfg_.kl_prior_std),
+                                      static_cast<float>(cfg_.kl_lambda), grad_post_mu_, grad_post_var_);
+    } else {
+      encoder_zero_grad_and_mi_terms(pool, st, T, N, e);
+    }
+
+    // 10. Q update, then the encoder's Adam step (its gradients are L_minMI + L_maxMI only;
+    // offpearl: L_KL + L_Q, through the z the Q nets were given)
+    st.qf_loss = losses::twin_q(rl_rows, q1, q2, y_, grad_q1_, grad_q2_);
+    q1_.zero_grad();
+    q2_.zero_grad();
+    q1_.backward(pool, q1_tape_, grad_q1_, pearl_ ? grad_x1_ : nullptr);
+    q2_.backward(pool, q2_tape_, grad_q2_, pearl_ ? grad_x2_ : nullptr);
+    q1_.adam_step(pool);
+    q2_.adam_step(pool);
+    if (pearl_) {
+      add_q_gradient_to_posterior(T, B);
+      losses::pog_backward(T, N, L, pearl_out, var_, post_mu_, post_var_, grad_post_mu_, grad_post_var_, grad_head_);
+      pearl_encoder_.backward(pool, pearl_tape_, grad_head_, nullptr);
+      pearl_encoder_.adam_step(pool);
+    } else {
+      encoder_.adam_step(pool);
+    }
+    finish_step(pool, st, T, rl_rows, q1, v);
+    return st;
+  }
+
+ private:
+  // step 9 for csro/focal: the encoder's L_minMI and L_maxMI gradients (no Adam step yet)
+  void encoder_zero_grad_and_mi_terms(ThreadPool& pool, StepStats& st, int T, int N, const float* e) noexcept {
+    const int ctx_rows = T * N;
     encoder_.zero_grad();
     if (cfg_.use_club) {
       const float* head = club_.forward(pool, ctx_sa_, ctx_rows, club_tape_);
@@ -231,17 +296,27 @@ class Trainer {
             grad_e_[(static_cast<std::ptrdiff_t>(t) * N + j) * L + d] += grad_z_[t * L + d] * inv_n;
     }
     encoder_.backward(pool, enc_tape_, grad_e_, nullptr);
+  }
 
-    // 10. Q update, then the encoder's Adam step (its gradients are L_minMI + L_maxMI only)
-    st.qf_loss = losses::twin_q(rl_rows, q1, q2, y_, grad_q1_, grad_q2_);
-    q1_.zero_grad();
-    q2_.zero_grad();
-    q1_.backward(pool, q1_tape_, grad_q1_, nullptr);
-    q2_.backward(pool, q2_tape_, grad_q2_, nullptr);
-    q1_.adam_step(pool);
-    q2_.adam_step(pool);
-    encoder_.adam_step(pool);
+  // offpearl: dL_Q/dz_t = sum over task t's rows of the Q nets' input gradients in the z columns,
+  // then through z = mu + sqrt(var) * eps into the posterior's (mu_t, var_t) gradients
+  void add_q_gradient_to_posterior(int T, int B) noexcept {
+    constexpr int W = S + A + L;
+    for (int t = 0; t < T; ++t)
+      for (int d = 0; d < L; ++d) {
+        double g = 0.0;
+        for (int b = 0; b < B; ++b) {
+          const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
+          g += static_cast<double>(grad_x1_[k * W + S + A + d]) + grad_x2_[k * W + S + A + d];
+        }
+        const int i = t * L + d;
+        grad_post_mu_[i] += static_cast<float>(g);
+        grad_post_var_[i] += static_cast<float>(g * z_eps_[i] / (2.0 * std::sqrt(static_cast<double>(post_var_[i]))));
+      }
+  }
 
+  // steps 11-14, the same for every algorithm
+  void finish_step(ThreadPool& pool, StepStats& st, int T, int rl_rows, const float* q1, const float* v) noexcept {
     // 11. min Q on the new actions with the updated critics
     build_new_action_inputs(rl_rows);
     const float* q1n = q1_.forward(pool, x_sanz_, rl_rows, q1_new_tape_);
@@ -276,15 +351,28 @@ class Trainer {
     // 14. alpha: nothing to do without BRAC (see the header comment)
 
     summarize(st, T, rl_rows, q1, v);
-    return st;
   }
 
+ public:
+
   // ---- the agent at meta-test time ---------------------------------------------------------
-  // z = mean of the encoder over `rows` context rows (rows x C); z = 0 for rows == 0 (the prior).
-  void infer_z(ThreadPool& pool, const float* context, int rows, float* z) noexcept {
-    std::fill(z, z + L, 0.0f);
-    if (rows <= 0) return;
+  // The z before any context: 0 (CSRO's agent), or for offpearl a draw from N(0, I) (PEARL's
+  // clear_z, baselines.md 2.3).
+  void prior_z(Rng& rng, float* z) const noexcept {
+    for (int d = 0; d < L; ++d) z[d] = pearl_ ? rng.normal() : 0.0f;
+  }
+  // z = mean of the encoder over `rows` context rows (rows x C), or for offpearl a sample of the
+  // posterior; the prior's z when rows == 0. Only offpearl draws from rng.
+  void infer_z(ThreadPool& pool, const float* context, int rows, Rng& rng, float* z) noexcept {
+    if (rows <= 0) return prior_z(rng, z);
     rows = std::min(rows, D::kMaxEvalContext);
+    if (pearl_) {
+      const float* out = pearl_encoder_.forward(pool, context, rows, eval_pearl_tape_);
+      float mu[L], var[L];
+      losses::pog_posterior(1, rows, L, out, eval_var_, mu, var);
+      for (int d = 0; d < L; ++d) z[d] = mu[d] + std::sqrt(var[d]) * rng.normal();
+      return;
+    }
     const float* e = encoder_.forward(pool, context, rows, eval_enc_tape_);
     task_means(e, 1, rows, z);
   }
@@ -319,6 +407,7 @@ class Trainer {
       put(name + ".adam", o);
     };
     net("encoder", encoder_);
+    if (pearl_) net("pearl_encoder", pearl_encoder_);  // only then: csro/focal files are unchanged
     net("club", club_);
     net("policy", policy_);
     net("q1", q1_);
@@ -338,6 +427,7 @@ class Trainer {
       n.load_optimizer(get(name + ".adam"), source);
     };
     net("encoder", encoder_);
+    if (pearl_) net("pearl_encoder", pearl_encoder_);
     net("club", club_);
     net("policy", policy_);
     net("q1", q1_);
@@ -406,6 +496,12 @@ class Trainer {
     grad_e_ = buf<float>(ctx * L, "encoder.grad_e");
     z_ = buf<float>(D::kMaxTasks * L, "z");
     grad_z_ = buf<float>(D::kMaxTasks * L, "grad_z");
+    post_mu_ = buf<float>(D::kMaxTasks * L, "pearl.mu");
+    post_var_ = buf<float>(D::kMaxTasks * L, "pearl.var");
+    grad_post_mu_ = buf<float>(D::kMaxTasks * L, "pearl.grad_mu");
+    grad_post_var_ = buf<float>(D::kMaxTasks * L, "pearl.grad_var");
+    z_eps_ = buf<float>(D::kMaxTasks * L, "pearl.eps");
+    eval_var_ = buf<float>(static_cast<std::size_t>(D::kMaxEvalContext) * L, "pearl.eval_var");
     obs_ = buf<float>(rl * S, "rl.obs");
     act_ = buf<float>(rl * A, "rl.act");
     rew_ = buf<float>(rl, "rl.rew");
@@ -571,18 +667,22 @@ class Trainer {
   }
 
   config::AlgoConfig cfg_;
+  bool pearl_;  // algo.name == "offpearl"
   Arena arena_;
   Encoder encoder_;
+  PearlEncoder pearl_encoder_;
   ClubNet club_;
   Policy policy_;
   QNet q1_, q2_;
   VNet v_, v_target_;
   typename Encoder::template Tape<D::kMaxCtxRows> enc_tape_;
+  typename PearlEncoder::template Tape<D::kMaxCtxRows> pearl_tape_;
   typename ClubNet::template Tape<D::kMaxCtxRows> club_tape_;
   typename Policy::template Tape<D::kMaxRlRows> policy_tape_;
   typename QNet::template Tape<D::kMaxRlRows> q1_tape_, q2_tape_, q1_new_tape_, q2_new_tape_;
   typename VNet::template Tape<D::kMaxRlRows> v_tape_, v_target_tape_;
   typename Encoder::template Tape<D::kMaxEvalContext> eval_enc_tape_;
+  typename PearlEncoder::template Tape<D::kMaxEvalContext> eval_pearl_tape_;
   typename Policy::template Tape<1> eval_policy_tape_;
   Rng rng_tasks_, rng_sample_, rng_noise_;
 
@@ -592,6 +692,8 @@ class Trainer {
   float *ctx_ = nullptr, *ctx_sa_ = nullptr, *mu_ = nullptr, *var_ = nullptr;
   float *club_scratch_ = nullptr, *grad_head_ = nullptr, *grad_e_ = nullptr;
   float *z_ = nullptr, *grad_z_ = nullptr;
+  float *post_mu_ = nullptr, *post_var_ = nullptr, *grad_post_mu_ = nullptr, *grad_post_var_ = nullptr;
+  float *z_eps_ = nullptr, *eval_var_ = nullptr;
   float *obs_ = nullptr, *act_ = nullptr, *rew_ = nullptr, *next_obs_ = nullptr, *done_ = nullptr;
   float *x_sz_ = nullptr, *x_next_z_ = nullptr, *x_saz_ = nullptr, *x_sanz_ = nullptr;
   float *mean_ = nullptr, *log_std_ = nullptr, *eps_ = nullptr, *u_ = nullptr, *a_new_ = nullptr;

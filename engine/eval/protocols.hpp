@@ -88,7 +88,7 @@ class Evaluator {
     if (trace_) *trace_ = {};
     env.set_task(task);
     rows_ = 0;
-    std::fill(z_, z_ + L, 0.0f);
+    agent_.prior_z(rng, z_);
     switch (protocol) {
       case Protocol::prior: return prior(env, sched, rng);
       case Protocol::offline: return offline(env, sched, rng, *offline_data);
@@ -106,7 +106,7 @@ class Evaluator {
       const Episode ep = episode(env, rng, /*deterministic=*/true, E::kMaxSteps, /*record=*/true, -1, 0);
       steps += ep.length;
       out.episodes.push_back(ep);
-      if (steps >= sched.exp_traj * E::kMaxSteps) infer();
+      if (steps >= sched.exp_traj * E::kMaxSteps) infer(rng);
     }
     return out;
   }
@@ -122,7 +122,7 @@ class Evaluator {
       for (int i = 0; i < E::kMaxSteps; ++i)
         push_row(&obs[static_cast<std::size_t>(i) * S], &act[static_cast<std::size_t>(i) * A], rew[static_cast<std::size_t>(i)],
                  &next[static_cast<std::size_t>(i) * S]);
-      infer();
+      infer(rng);
       const Episode ep = episode(env, rng, true, E::kMaxSteps, false, -1, 0);
       steps += ep.length;
       out.episodes.push_back(ep);
@@ -146,7 +146,7 @@ class Evaluator {
       const Episode ep = episode(env, rng, true, cap, false, -1, 0);
       n_eval += ep.length;
       out.episodes.push_back(ep);
-      if (n_eval >= sched.exp_traj * E::kMaxSteps) infer();
+      if (n_eval >= sched.exp_traj * E::kMaxSteps) infer(rng);
     }
     return out;
   }
@@ -195,7 +195,7 @@ class Evaluator {
     ++rows_;
   }
 
-  void infer() { agent_.infer_z(pool_, context_.data(), rows_, z_); }
+  void infer(Rng& rng) { agent_.infer_z(pool_, context_.data(), rows_, rng, z_); }
 
   Agent& agent_;
   ThreadPool& pool_;

@@ -153,6 +153,54 @@ TEST_SUITE("unit") {
     CHECK(st.z_loss > 0.0f);
   }
 
+  TEST_CASE("offpearl trainer: KL and Q loss train the probabilistic encoder without heap use") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    csro::ThreadPool pool(2);
+    auto cfg = tiny_config("offpearl");
+    Tiny::check_config(cfg, "tiny.toml");
+    Tiny pearl(cfg, 6);
+    const auto before = state_of(pearl);
+    REQUIRE(before.count("pearl_encoder.params") == 1);  // saved only for offpearl
+    CHECK(state_of(Tiny(tiny_config(), 6)).count("pearl_encoder.params") == 0);
+    const auto st = pearl.step(pool, train);
+    CHECK(st.vd_loss == 0.0f);   // no CLUB
+    CHECK(st.club_loss == 0.0f);
+    CHECK(st.z_loss > 0.0f);     // L_KL
+    CHECK(std::isfinite(st.qf_loss));
+    const auto after = state_of(pearl);
+    CHECK(after.at("pearl_encoder.params") != before.at("pearl_encoder.params"));
+    CHECK(after.at("encoder.params") == before.at("encoder.params"));  // the CSRO encoder is idle
+
+    // with kl_lambda = 0 only the Q loss reaches the encoder, and it still moves
+    cfg.algo.kl_lambda = 0.0;
+    Tiny q_only(cfg, 6);
+    const auto q_before = state_of(q_only);
+    q_only.step(pool, train);
+    CHECK(state_of(q_only).at("pearl_encoder.params") != q_before.at("pearl_encoder.params"));
+
+    csro::test::AllocationCount count;
+    for (int i = 0; i < 5; ++i) pearl.step(pool, train);
+    CHECK(count.delta() == 0);
+
+    // meta-test: the prior z is a draw from N(0, I), the posterior a sample around its mean
+    csro::Rng rng(2, "test.pearl", 0);
+    float z0[20], z1[20];
+    pearl.prior_z(rng, z0);
+    bool nonzero = false;
+    for (float v : z0) nonzero = nonzero || v != 0.0f;
+    CHECK(nonzero);
+    std::vector<float> ctx(40 * 5, 0.1f);
+    pearl.infer_z(pool, ctx.data(), 40, rng, z0);
+    pearl.infer_z(pool, ctx.data(), 40, rng, z1);
+    bool differs = false;
+    for (int d = 0; d < 20; ++d) {
+      CHECK(std::isfinite(z0[d]));
+      differs = differs || z0[d] != z1[d];
+    }
+    CHECK(differs);  // two posterior samples
+  }
+
   TEST_CASE("meta-test protocols: episode counts and scores follow the reference schedules") {
     const auto data = random_buffers(40, 2);
     csro::ThreadPool pool(1);
