@@ -49,5 +49,6 @@ struct Command {
 void add_config_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_kernels_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
+void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 
 }  // namespace csro::app

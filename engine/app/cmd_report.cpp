@@ -1,0 +1,66 @@
+// `csro report DIR... [--out REPORT_DIR]`: report.md with tables and gnuplot figures (PNG) from
+// finished run directories. Each DIR is a run directory or is searched recursively for them (what
+// `csro sweep` writes: <out>/<config-stem>-<algo>-seed<S>/). The report goes to REPORT_DIR,
+// default report/ under the first DIR. Reads no config.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "engine/app/commands.hpp"
+#include "engine/core/error.hpp"
+#include "engine/report/report.hpp"
+#include "engine/report/run_data.hpp"
+
+namespace csro::app {
+
+void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& out) {
+  auto* cmd = root.add_subcommand(
+      "report",
+      "write report.md with tables and PNG figures (gnuplot) from finished run directories");
+  cmd->fallthrough();
+  cmd->footer(
+      "Each DIR is a run directory (with results.json) or a directory searched recursively for run "
+      "directories. Runs are grouped by (env, algo); seeds are the repeats. Needs gnuplot (Debian: "
+      "gnuplot-nox).");
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto report_dir = std::make_shared<std::string>();
+  cmd->add_option("dirs", *dirs, "run directories or directories holding them")->required();
+  CLI::Option* out_opt = cmd->add_option("--out", *report_dir,
+                                         "report directory (default: report/ under the first DIR)");
+  out.push_back({cmd, [&globals, dirs, report_dir, out_opt]() -> int {
+                   // --out is this command's own option; given before `report` the global one
+                   // takes it, which means the same here
+                   Globals others = globals;
+                   others.out_opt = nullptr;
+                   others.reject_config_options("report");
+                   const bool global_out =
+                       globals.out_opt != nullptr && globals.out_opt->count() > 0;
+                   std::filesystem::path dest;
+                   if (out_opt->count() > 0)
+                     dest = *report_dir;
+                   else if (global_out)
+                     dest = globals.out;
+                   const std::string gnuplot = report::find_gnuplot();  // before any work
+
+                   std::vector<std::filesystem::path> inputs(dirs->begin(), dirs->end());
+                   if (dest.empty()) dest = inputs.front() / "report";
+                   std::vector<report::Run> runs;
+                   for (const auto& dir : report::find_run_dirs(inputs))
+                     runs.push_back(report::load_run(dir));
+                   const report::ReportFiles files = report::build_report(runs);
+                   std::vector<std::string> warnings;
+                   report::render_report(files, dest, gnuplot, &warnings);
+                   for (const std::string& w : warnings)
+                     std::fprintf(stderr, "csro: gnuplot said: %s\n", w.c_str());
+                   std::printf("csro: report of %zu run%s with %zu figures in %s\n", runs.size(),
+                               runs.size() == 1 ? "" : "s", files.figures.size(),
+                               (dest / "report.md").string().c_str());
+                   return 0;
+                 }});
+}
+
+}  // namespace csro::app

@@ -1,0 +1,36 @@
+// `csro report`: report.md with tables and gnuplot figures from finished run directories.
+//
+// build_report() is pure (runs in, text out); render_report() runs gnuplot on every figure in a
+// private temporary directory and only when all of them rendered copies the .gp, .dat and .png
+// files and then report.md into the report directory, each with write_file_atomic, so a failure
+// leaves no half report behind.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/report/plots.hpp"
+#include "engine/report/run_data.hpp"
+
+namespace csro::report {
+
+struct ReportFiles {
+  std::string markdown;         // report.md
+  std::vector<Figure> figures;  // in the order report.md shows them
+};
+
+// Groups the runs (throws on conflicting runs) and makes report.md and every figure.
+ReportFiles build_report(const std::vector<Run>& runs);
+
+// The gnuplot executable on PATH; throws csro::Error naming gnuplot and the Debian package
+// gnuplot-nox when there is none.
+std::string find_gnuplot();
+
+// Renders every figure with `gnuplot` (a path) and writes the report into `out_dir` (created).
+// Throws csro::Error, before writing anything into out_dir, when a figure does not render.
+// What gnuplot printed on stderr without failing goes to `warnings` ("NAME.gp: text").
+void render_report(const ReportFiles& files, const std::filesystem::path& out_dir,
+                   const std::string& gnuplot, std::vector<std::string>* warnings = nullptr);
+
+}  // namespace csro::report

@@ -1,0 +1,395 @@
+#include "engine/report/run_data.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/core/error.hpp"
+
+namespace csro::report {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// what was found, short enough for a one-line message
+std::string shown(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+std::string shown(std::string_view s) {
+  std::string out(s.substr(0, std::min<std::size_t>(s.size(), 60)));
+  if (s.size() > 60) out.replace(57, 3, "...");
+  return out.empty() ? std::string("an empty cell") : "'" + out + "'";
+}
+
+[[noreturn]] void bad(const std::string& file, int line, std::string key, std::string expected,
+                      std::string found, std::string message = {}) {
+  throw Error({.file = file,
+               .line = line,
+               .key = std::move(key),
+               .expected = std::move(expected),
+               .found = std::move(found),
+               .message = std::move(message)});
+}
+
+json parse_json(std::string_view text, const std::string& file, int line) {
+  try {
+    return json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    bad(file, line, "", "", "", fmt::format("not valid JSON ({})", e.what()));
+  }
+}
+
+const json& member(const json& obj, const std::string& key, const std::string& path,
+                   const std::string& file, int line) {
+  if (!obj.is_object()) bad(file, line, path, "a JSON object", shown(obj));
+  const auto it = obj.find(key);
+  if (it == obj.end())
+    bad(file, line, path.empty() ? key : path + "." + key, "this key", "nothing");
+  return *it;
+}
+
+std::string key_path(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+double number(const json& obj, const std::string& key, const std::string& path,
+              const std::string& file, int line) {
+  const json& v = member(obj, key, path, file, line);
+  if (!v.is_number() || !std::isfinite(v.get<double>()))
+    bad(file, line, key_path(path, key), "a finite number", shown(v));
+  return v.get<double>();
+}
+
+std::int64_t integer(const json& obj, const std::string& key, const std::string& path,
+                     const std::string& file, int line) {
+  const json& v = member(obj, key, path, file, line);
+  if (!v.is_number_integer()) bad(file, line, key_path(path, key), "an integer", shown(v));
+  return v.get<std::int64_t>();
+}
+
+std::string str(const json& obj, const std::string& key, const std::string& path,
+                const std::string& file, int line) {
+  const json& v = member(obj, key, path, file, line);
+  if (!v.is_string() || v.get<std::string>().empty())
+    bad(file, line, key_path(path, key), "a non-empty string", shown(v));
+  return v.get<std::string>();
+}
+
+std::vector<double> numbers(const json& v, const std::string& path, const std::string& file,
+                            int line) {
+  if (!v.is_array()) bad(file, line, path, "an array of numbers", shown(v));
+  std::vector<double> out;
+  out.reserve(v.size());
+  for (const json& x : v) {
+    if (!x.is_number() || !std::isfinite(x.get<double>()))
+      bad(file, line, path, "an array of finite numbers", shown(x));
+    out.push_back(x.get<double>());
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> rows(const json& v, const std::string& path,
+                                      const std::string& file, int line) {
+  if (!v.is_array()) bad(file, line, path, "an array of observations", shown(v));
+  std::vector<std::vector<double>> out;
+  for (const json& r : v) {
+    out.push_back(numbers(r, path, file, line));
+    if (out.back().size() != out.front().size())
+      bad(file, line, path, fmt::format("observations of {} numbers each", out.front().size()),
+          fmt::format("one of {}", out.back().size()));
+  }
+  return out;
+}
+
+std::string read_text(const fs::path& path, const char* what) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw Error({.file = path.string(),
+                 .expected = what,
+                 .found = "no such file",
+                 .message =
+                     "the run directory is incomplete (results.json is written last, when csro run "
+                     "finishes)"});
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad())
+    throw Error({.file = path.string(), .message = "cannot read the file", .exit_code = 1});
+  return text;
+}
+
+std::vector<std::string_view> split(std::string_view line, char sep) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i)
+    if (i == line.size() || line[i] == sep) {
+      out.push_back(line.substr(start, i - start));
+      start = i + 1;
+    }
+  return out;
+}
+
+// the lines of `text` without their '\n' or "\r\n"
+std::vector<std::string_view> lines_of(std::string_view text) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view l = text.substr(start, end - start);
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    out.push_back(l);
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+Results parse_results_json(std::string_view text, const std::string& file) {
+  const json j = parse_json(text, file, 0);
+  if (!j.is_object()) bad(file, 0, "", "a JSON object (csro run's results)", shown(j));
+  Results r;
+  r.env = str(j, "env", "", file, 0);
+  r.algo = str(j, "algo", "", file, 0);
+  r.config_hash = str(j, "config_hash", "", file, 0);
+  r.seed = integer(j, "seed", "", file, 0);
+  r.iteration = static_cast<int>(integer(j, "iteration", "", file, 0));
+  const json& tr = member(j, "test_return", "", file, 0);
+  for (int p = 0; p < kNumProtocols; ++p)
+    r.test_return[static_cast<std::size_t>(p)] = number(
+        tr, std::string(kProtocolNames[static_cast<std::size_t>(p)]), "test_return", file, 0);
+  const json& per = member(j, "per_task", "", file, 0);
+  if (!per.is_array() || per.empty())
+    bad(file, 0, "per_task", "a non-empty array of test tasks", shown(per));
+  for (std::size_t i = 0; i < per.size(); ++i) {
+    const std::string path = fmt::format("per_task[{}]", i);
+    TaskResult t;
+    t.task = static_cast<int>(integer(per[i], "task", path, file, 0));
+    if (per[i].contains("task_params"))
+      t.params = numbers(per[i]["task_params"], path + ".task_params", file, 0);
+    for (int p = 0; p < kNumProtocols; ++p)
+      t.ret[static_cast<std::size_t>(p)] =
+          number(per[i], std::string(kProtocolNames[static_cast<std::size_t>(p)]), path, file, 0);
+    r.per_task.push_back(std::move(t));
+  }
+  r.wall_seconds = number(j, "wall_seconds", "", file, 0);
+  if (j.contains("stage_seconds")) {
+    const json& st = j["stage_seconds"];
+    if (!st.is_object()) bad(file, 0, "stage_seconds", "an object of stage: seconds", shown(st));
+    for (const auto& [name, v] : st.items()) {
+      if (!v.is_number()) bad(file, 0, "stage_seconds." + name, "a number", shown(v));
+      r.stage_seconds.emplace_back(name, v.get<double>());
+    }
+  }
+  return r;
+}
+
+Curves parse_progress_csv(std::string_view text, const std::string& file) {
+  const std::vector<std::string_view> lines = lines_of(text);
+  if (lines.empty() || lines[0].empty())
+    bad(file, 1, "", fmt::format("a header row naming the columns (with '{}')", kStepsColumn),
+        "an empty file");
+  const std::vector<std::string_view> header = split(lines[0], ',');
+  auto column = [&](std::string_view name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end())
+      bad(file, 1, std::string(name), "a header row with this column", shown(lines[0]));
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t steps_col = column(kStepsColumn);
+  std::array<std::size_t, kNumProtocols> cols{};
+  for (int p = 0; p < kNumProtocols; ++p)
+    cols[static_cast<std::size_t>(p)] = column(kProgressColumns[static_cast<std::size_t>(p)]);
+
+  Curves c;
+  for (std::size_t li = 1; li < lines.size(); ++li) {
+    if (lines[li].empty()) continue;
+    const int line = static_cast<int>(li + 1);
+    const std::vector<std::string_view> cells = split(lines[li], ',');
+    if (cells.size() != header.size())
+      bad(file, line, "", fmt::format("{} comma-separated cells, as in the header", header.size()),
+          fmt::format("{}", cells.size()));
+    std::int64_t steps = 0;
+    const std::string_view s = cells[steps_col];
+    const auto [sp, sec] = std::from_chars(s.data(), s.data() + s.size(), steps);
+    if (sec != std::errc() || sp != s.data() + s.size() || steps < 0)
+      bad(file, line, std::string(kStepsColumn), "a non-negative integer", shown(s));
+    for (int p = 0; p < kNumProtocols; ++p) {
+      const std::string_view v = cells[cols[static_cast<std::size_t>(p)]];
+      if (v.empty()) continue;  // an iteration without evaluation
+      double x = 0;
+      const auto [vp, vec] = std::from_chars(v.data(), v.data() + v.size(), x);
+      if (vec != std::errc() || vp != v.data() + v.size() || !std::isfinite(x))
+        bad(file, line, std::string(kProgressColumns[static_cast<std::size_t>(p)]),
+            "a finite number or an empty cell", shown(v));
+      c.by_protocol[static_cast<std::size_t>(p)].emplace_back(steps, x);
+    }
+  }
+  for (int p = 0; p < kNumProtocols; ++p)
+    if (c.by_protocol[static_cast<std::size_t>(p)].empty())
+      bad(file, 0, std::string(kProgressColumns[static_cast<std::size_t>(p)]),
+          "at least one evaluated iteration (a non-empty cell)", "none");
+  return c;
+}
+
+Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
+  Latents out;
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.empty()) continue;
+    const json j = parse_json(text, file, line);
+    const int iteration = static_cast<int>(integer(j, "iteration", "", file, line));
+    if (iteration < out.iteration) continue;  // only the last evaluation counts
+    if (iteration > out.iteration) out = Latents{iteration, {}};
+    const int task = static_cast<int>(integer(j, "task", "", file, line));
+    const std::string protocol = str(j, "protocol", "", file, line);
+    if (std::find(kProtocolNames.begin(), kProtocolNames.end(), protocol) == kProtocolNames.end())
+      bad(file, line, "protocol", "np_online, offline or prior", shown(j["protocol"]));
+    if (protocol == "prior" || integer(j, "run", "", file, line) != 0) continue;
+    const json& eps = member(j, "episodes", "", file, line);
+    if (!eps.is_array() || eps.empty())
+      bad(file, line, "episodes", "a non-empty array of episodes", shown(eps));
+    std::vector<double> z =
+        numbers(member(eps.back(), "z", "episodes[-1]", file, line), "episodes[-1].z", file, line);
+    if (z.empty()) bad(file, line, "episodes[-1].z", "a non-empty latent vector", "[]");
+    auto it = std::find_if(out.tasks.begin(), out.tasks.end(),
+                           [&](const TaskLatent& t) { return t.task == task; });
+    if (it == out.tasks.end()) it = out.tasks.insert(out.tasks.end(), TaskLatent{task, {}, {}});
+    (protocol == "np_online" ? it->z_np_online : it->z_offline) = std::move(z);
+  }
+  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  if (out.tasks.empty())
+    bad(file, 0, "",
+        "one JSON line per (iteration, task, protocol, run) with np_online and offline runs 0",
+        "no such line");
+  std::size_t dim = 0;
+  for (const TaskLatent& t : out.tasks) {
+    if (t.z_np_online.empty() || t.z_offline.empty())
+      bad(file, 0, "",
+          fmt::format("np_online and offline run 0 of task {} at iteration {}", t.task,
+                      out.iteration),
+          t.z_np_online.empty() ? "no np_online line" : "no offline line");
+    if (dim == 0) dim = t.z_np_online.size();
+    if (t.z_np_online.size() != dim || t.z_offline.size() != dim)
+      bad(file, 0, "episodes[-1].z", fmt::format("latents of {} numbers in every line", dim),
+          fmt::format("task {} with {} and {}", t.task, t.z_np_online.size(), t.z_offline.size()));
+  }
+  return out;
+}
+
+std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::string& file) {
+  std::vector<TaskTrace> out;
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.empty()) continue;
+    const json j = parse_json(text, file, line);
+    TaskTrace t;
+    t.task = static_cast<int>(integer(j, "task", "", file, line));
+    t.params = numbers(member(j, "task_params", "", file, line), "task_params", file, line);
+    t.random_steps = static_cast<int>(integer(j, "random_steps", "", file, line));
+    t.random_context =
+        rows(member(j, "random_context", "", file, line), "random_context", file, line);
+    t.policy_context =
+        rows(member(j, "policy_context", "", file, line), "policy_context", file, line);
+    t.trajectory = rows(member(j, "trajectory", "", file, line), "trajectory", file, line);
+    t.ret = number(j, "return", "", file, line);
+    t.z = numbers(member(j, "z", "", file, line), "z", file, line);
+    out.push_back(std::move(t));
+  }
+  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  return out;
+}
+
+Run load_run(const fs::path& dir) {
+  Run run;
+  run.dir = dir;
+  const fs::path results = dir / "results.json", progress = dir / "progress.csv",
+                 eval = dir / "eval.jsonl", traces = dir / "trajectories.jsonl";
+  run.results = parse_results_json(
+      read_text(results, "the results.json that csro run writes when it finishes"),
+      results.string());
+  run.curves = parse_progress_csv(read_text(progress, "progress.csv with one row per iteration"),
+                                  progress.string());
+  std::error_code ec;
+  if (!fs::is_regular_file(eval, ec))
+    throw Error({.file = eval.string(),
+                 .expected = "eval.jsonl with one line per evaluation run",
+                 .found = "no such file"});
+  std::ifstream eval_in(eval);
+  run.latents = parse_eval_jsonl(eval_in, eval.string());
+  if (fs::is_regular_file(traces, ec)) {
+    std::ifstream traces_in(traces);
+    run.traces = parse_trajectories_jsonl(traces_in, traces.string());
+    run.has_traces = !run.traces.empty();
+  }
+  return run;
+}
+
+bool is_run_dir(const fs::path& dir) {
+  std::error_code ec;
+  for (const char* name : {"results.json", "progress.csv", "eval.jsonl"})
+    if (fs::is_regular_file(dir / name, ec)) return true;
+  if (!fs::is_regular_file(dir / "config.toml", ec)) return false;
+  std::ifstream in(dir / "config.toml");
+  std::string first;
+  std::getline(in, first);
+  return first.rfind("# csro resolved config", 0) == 0;
+}
+
+std::vector<fs::path> find_run_dirs(const std::vector<fs::path>& inputs) {
+  std::vector<fs::path> out;
+  std::set<fs::path> seen;
+  auto add = [&](const fs::path& p) {
+    std::error_code ec;
+    const fs::path canon = fs::weakly_canonical(p, ec);
+    if (seen.insert(ec ? p : canon).second) out.push_back(p);
+  };
+  for (const fs::path& input : inputs) {
+    std::error_code ec;
+    if (!fs::is_directory(input, ec))
+      throw Error({.file = input.string(),
+                   .expected = "a run directory or a directory of run directories",
+                   .found = fs::exists(input, ec) ? "a file" : "nothing (no such directory)"});
+    if (is_run_dir(input)) {
+      add(input);
+      continue;
+    }
+    std::vector<fs::path> found;
+    fs::recursive_directory_iterator it(input, fs::directory_options::skip_permission_denied, ec),
+        end;
+    for (; !ec && it != end; it.increment(ec)) {
+      if (!it->is_directory(ec) || it->is_symlink(ec)) continue;
+      if (is_run_dir(it->path())) {
+        found.push_back(it->path());
+        it.disable_recursion_pending();  // a run's own subfolders hold no runs
+      }
+    }
+    if (ec)
+      throw Error({.file = input.string(),
+                   .message = "cannot list the directory: " + ec.message(),
+                   .exit_code = 1});
+    if (found.empty())
+      throw Error(
+          {.file = input.string(),
+           .expected = "a run directory (with results.json) or directories of runs below it",
+           .found = "no run directory"});
+    std::sort(found.begin(), found.end());
+    for (const fs::path& p : found) add(p);
+  }
+  return out;
+}
+
+}  // namespace csro::report

@@ -1,0 +1,102 @@
+// What `csro report` reads from a finished run directory, and the parsers for each file.
+//
+// A run directory is one `csro run` wrote: it holds results.json (written last, so its presence
+// means the run finished), progress.csv, eval.jsonl and, for runs made after the context traces
+// were added, trajectories.jsonl. Every parser takes the text plus the file name it came from,
+// and throws csro::Error (exit code 2) naming that file, the line and the key on bad input, so
+// the tests can feed strings and the command feeds files.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <istream>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace csro::report {
+
+// The protocols in report order (not eval::Protocol's numbering).
+enum Proto : int { kNpOnline = 0, kOffline = 1, kPrior = 2 };
+inline constexpr int kNumProtocols = 3;
+inline constexpr std::array<std::string_view, kNumProtocols> kProtocolNames = {"np_online",
+                                                                               "offline", "prior"};
+// progress.csv's column per protocol; "Online" is the prior protocol (the reference's naming,
+// see engine/pipeline/meta_run.hpp: it writes mean[prior] there)
+inline constexpr std::array<std::string_view, kNumProtocols> kProgressColumns = {
+    "Average_NpOnlineReturn_all_test_tasks", "Average_OfflineReturn_all_test_tasks",
+    "Average_OnlineReturn_all_test_tasks"};
+inline constexpr std::string_view kStepsColumn = "Number of train steps total";
+
+struct TaskResult {
+  int task = 0;
+  std::vector<double> params;  // empty in runs older than task_params
+  std::array<double, kNumProtocols> ret{};
+};
+
+// results.json
+struct Results {
+  std::string env, algo, config_hash;
+  std::int64_t seed = 0;
+  int iteration = 0;
+  std::array<double, kNumProtocols> test_return{};
+  std::vector<TaskResult> per_task;
+  double wall_seconds = 0;
+  std::vector<std::pair<std::string, double>> stage_seconds;  // in the file's order
+};
+
+// progress.csv: (training steps, test return) of every evaluated iteration, per protocol
+struct Curves {
+  std::array<std::vector<std::pair<std::int64_t, double>>, kNumProtocols> by_protocol;
+};
+
+// eval.jsonl at its last iteration: per test task the z of the last episode of run 0
+struct TaskLatent {
+  int task = 0;
+  std::vector<double> z_np_online, z_offline;
+};
+struct Latents {
+  int iteration = -1;
+  std::vector<TaskLatent> tasks;  // in first-seen order
+};
+
+// trajectories.jsonl: one line per test task of the final evaluation (np_online, run 0)
+struct TaskTrace {
+  int task = 0;
+  std::vector<double> params;
+  int random_steps = 0;
+  std::vector<std::vector<double>> random_context, policy_context, trajectory;  // observations
+  double ret = 0;
+  std::vector<double> z;
+};
+
+struct Run {
+  std::filesystem::path dir;
+  Results results;
+  Curves curves;
+  Latents latents;
+  bool has_traces = false;  // trajectories.jsonl was there
+  std::vector<TaskTrace> traces;
+};
+
+Results parse_results_json(std::string_view text, const std::string& file);
+Curves parse_progress_csv(std::string_view text, const std::string& file);
+Latents parse_eval_jsonl(std::istream& in, const std::string& file);
+std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::string& file);
+
+// Reads every file of one run directory (trajectories.jsonl is optional).
+Run load_run(const std::filesystem::path& dir);
+
+// True when `dir` looks like a run directory: it has results.json, progress.csv, eval.jsonl or a
+// config.toml written by csro (a run that has not finished counts, so it is reported as such).
+bool is_run_dir(const std::filesystem::path& dir);
+
+// The run directories named by `inputs`: an input that is a run directory stands for itself;
+// any other directory is searched recursively (symlinks not followed, nothing below a run
+// directory), in sorted order. Duplicates (the same directory reached twice) are dropped.
+// Throws when an input does not exist or holds no run.
+std::vector<std::filesystem::path> find_run_dirs(const std::vector<std::filesystem::path>& inputs);
+
+}  // namespace csro::report

@@ -1,0 +1,134 @@
+// `csro report` end to end through the built binary on a fake sweep of 2 algos x 2 seeds with
+// known numbers: report.md has the right means, spreads and gaps, every figure is a PNG, and
+// bad input or a missing gnuplot fail with one clear message and no report.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include <doctest/doctest.h>
+
+#include "tests/engine/data/temp_dir.hpp"
+#include "tests/engine/report/fake_run.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBinary = std::string(CSRO_BINARY_DIR) + "/csro";
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout + stderr
+};
+
+// built by appends: `"'" + temporary` trips a GCC 12 -Wrestrict false positive
+std::string q(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += "'";
+  return s;
+}
+
+Outcome run(const std::string& args, const std::string& env = "") {
+  Outcome o;
+  std::FILE* p = ::popen((env + " " + kBinary + " " + args + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) o.output.append(buf, n);
+  const int status = ::pclose(p);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return o;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+bool is_png(const fs::path& p) {
+  const std::string bytes = csro::test::read_bytes(p);
+  return bytes.size() > 100 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+}  // namespace
+
+TEST_SUITE("integration") {
+  TEST_CASE("csro report: a fake sweep of 2 algos x 2 seeds end to end") {
+    csro::test::TempDir tmp("report-cli");
+    const fs::path sweep = tmp / "sweep", out = tmp / "rep";
+    csro::test::write_fake_sweep(sweep);
+
+    const Outcome o = run("report " + q(sweep) + " --out " + q(out));
+    INFO(o.output);
+    REQUIRE(o.exit_code == 0);
+    CHECK(contains(o.output, "report of 4 runs with 4 figures"));
+    CHECK_FALSE(contains(o.output, "gnuplot said"));  // no warning from any script
+    const std::string md = csro::test::read_bytes(out / "report.md");
+    INFO(md);
+    CHECK(contains(
+        md,
+        "| csro | 2 | 2 | -11.000 ± 1.414 | -8.500 ± 0.707 | -15.000 ± 0.000 | 2.500 ± 0.707 |"));
+    CHECK(contains(
+        md,
+        "| focal | 2 | 2 | -15.000 ± 1.414 | -9.500 ± 0.707 | -15.000 ± 0.000 | 5.500 ± 0.707 |"));
+    for (const char* stem :
+         {"point_robot_curves", "point_robot_shift", "point_robot_context", "point_robot_z_pca"}) {
+      CAPTURE(stem);
+      CHECK(is_png(out / (std::string(stem) + ".png")));
+      CHECK(fs::file_size(out / (std::string(stem) + ".gp")) > 0);
+      CHECK(fs::file_size(out / (std::string(stem) + ".dat")) > 0);
+      CHECK(contains(md, std::string("](") + stem + ".png)"));
+    }
+    for (const auto& e : fs::directory_iterator(out))
+      CHECK_FALSE(contains(e.path().filename().string(), ".tmp"));
+
+    // the default report directory is report/ under the first DIR, and a second report does not
+    // take the first one for a run
+    for (int i = 0; i < 2; ++i) {
+      const Outcome d = run("report " + q(sweep));
+      INFO(d.output);
+      CHECK(d.exit_code == 0);
+      CHECK(contains(d.output, "report of 4 runs"));
+    }
+    CHECK(is_png(sweep / "report" / "point_robot_curves.png"));
+  }
+
+  TEST_CASE("csro report: without gnuplot one clear error and no report") {
+    csro::test::TempDir tmp("report-nognuplot");
+    csro::test::write_fake_sweep(tmp / "sweep");
+    fs::create_directories(tmp / "empty-bin");
+    const Outcome o = run("report " + q(tmp / "sweep") + " --out " + q(tmp / "rep"),
+                          "PATH=" + q(tmp / "empty-bin"));
+    INFO(o.output);
+    CHECK(o.exit_code != 0);
+    CHECK(contains(o.output, "gnuplot"));
+    CHECK(contains(o.output, "gnuplot-nox"));
+    CHECK_FALSE(fs::exists(tmp / "rep"));
+  }
+
+  TEST_CASE("csro report: bad input fails with exit code 2 naming the file") {
+    csro::test::TempDir tmp("report-bad");
+    fs::create_directories(tmp / "empty" / "sub");
+    Outcome o = run("report " + q(tmp / "empty"));
+    CHECK(o.exit_code == 2);
+    CHECK(contains(o.output, "no run directory"));
+    CHECK(contains(o.output, (tmp / "empty").string()));
+    CHECK_FALSE(fs::exists(tmp / "empty" / "report"));
+
+    csro::test::write_fake_sweep(tmp / "sweep");
+    const fs::path broken = tmp / "sweep" / "point_robot-focal-seed1" / "results.json";
+    csro::test::write_bytes(broken, "{\"env\": \"point_robot\",");
+    o = run("report " + q(tmp / "sweep") + " --out " + q(tmp / "rep"));
+    INFO(o.output);
+    CHECK(o.exit_code == 2);
+    CHECK(contains(o.output, broken.string()));
+    CHECK(contains(o.output, "not valid JSON"));
+    CHECK_FALSE(fs::exists(tmp / "rep"));
+
+    o = run("--set algo.meta_batch=8 report " + q(tmp / "sweep"));
+    CHECK(o.exit_code == 2);
+    CHECK(contains(o.output, "reads no config"));
+    o = run("report");
+    CHECK(o.exit_code == 2);
+  }
+}
