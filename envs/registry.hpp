@@ -11,13 +11,16 @@
 #include <string_view>
 #include <type_traits>
 
+#include "envs/box2d/half_cheetah_vel.hpp"
+#include "envs/box2d/hopper_rand_params.hpp"
+#include "envs/box2d/walker_rand_params.hpp"
 #include "envs/point_robot/point_robot.hpp"
 
 namespace csro::envs {
 
 template <class... E>
 struct TypeList {};
-using EnvList = TypeList<PointRobot>;
+using EnvList = TypeList<PointRobot, box2d::HalfCheetahVel, box2d::HopperRandParams, box2d::WalkerRandParams>;
 
 struct EnvInfo {
   std::string_view name;

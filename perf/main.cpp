@@ -119,6 +119,8 @@ int main(int argc, char** argv) {
   bench_nets(ctx);
   std::fprintf(stderr, "csro step...\n");
   bench_csro_step(ctx);
+  std::fprintf(stderr, "envs...\n");
+  bench_envs(ctx);
   std::fprintf(stderr, "fma peaks again...\n");
   bench_peaks(ctx);
   finish_percentages(ctx);

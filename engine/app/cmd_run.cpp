@@ -38,6 +38,18 @@ template <>
 struct LearnerDims<envs::PointRobot> {
   using type = meta::Dims<2, 2, 20, false, 16, 1024, 256>;
 };
+template <>
+struct LearnerDims<envs::box2d::HalfCheetahVel> {
+  using type = meta::Dims<20, 6, 20, false, 16, 1024, 256>;
+};
+template <>
+struct LearnerDims<envs::box2d::HopperRandParams> {
+  using type = meta::Dims<11, 3, 20, true, 16, 1024, 256>;
+};
+template <>
+struct LearnerDims<envs::box2d::WalkerRandParams> {
+  using type = meta::Dims<17, 6, 40, true, 16, 1024, 256>;
+};
 
 // A run directory belongs to one config: refuse to mix outputs of two.
 void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
@@ -60,8 +72,10 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
   config::write_resolved(cfg, dir);
   // a killed run may have left half-written temporaries; their complete versions get rewritten
   for (const char* sub : {"", "checkpoints"}) remove_stale_temporaries(dir / sub);
-  const fs::path cdir = collect::collection_dir(cfg, dir);
-  for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(cdir / sub);
+  // a shared collection (data.dir) is cleaned by whoever collects into it (the sweep), never by
+  // one of the runs reading it: another may be writing there right now
+  if (cfg.data.dir.empty())
+    for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(dir / sub);
 }
 
 // interactive: progress bars and the final table (off for the parallel jobs of a sweep).

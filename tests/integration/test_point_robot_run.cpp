@@ -209,3 +209,51 @@ TEST_SUITE("integration") {
     }
   }
 }
+
+TEST_SUITE("integration") {
+  TEST_CASE("point robot sweep: shared collection - each run equals the same run alone - resumable") {
+    const fs::path root = scratch("sweep"), alone = scratch("sweep-alone");
+    std::string cmd = kBinary + " sweep " + quote(kConfig) + " --seeds 0-1 --algos csro,offpearl --jobs 2" +
+                      " --threads 2 --out " + quote(root.string());
+    for (const auto& s : kTiny) cmd += " --set " + quote(s);
+    const Outcome sw = run(cmd);
+    INFO(sw.output);
+    REQUIRE(sw.exit_code == 0);
+    CHECK(fs::exists(root / "sweep.csv"));
+    CHECK(fs::exists(root / "collect" / "datasets" / "task_00.h5"));
+    for (const char* pair : {"point_robot-csro-seed0", "point_robot-csro-seed1", "point_robot-offpearl-seed0",
+                             "point_robot-offpearl-seed1"}) {
+      CAPTURE(pair);
+      CHECK(fs::exists(root / pair / "results.json"));
+      CHECK_FALSE(fs::exists(root / pair / "datasets"));  // the runs read the shared collection
+    }
+
+    // the same (algo, seed) on its own, collecting for itself, with another thread count
+    const Outcome one = run(command(alone, 1, {"--seed", "1", "--set", "algo.name=offpearl"}));
+    INFO(one.output);
+    REQUIRE(one.exit_code == 0);
+    const auto in_sweep = fingerprint(root / "point_robot-offpearl-seed1");
+    const auto by_itself = fingerprint(alone);
+    CHECK(in_sweep.size() > 3);
+    for (const auto& [rel, digest] : in_sweep) {
+      CAPTURE(rel);
+      const auto it = std::find_if(by_itself.begin(), by_itself.end(), [&](const auto& p) { return p.first == rel; });
+      REQUIRE(it != by_itself.end());
+      CHECK(it->second == digest);
+    }
+    CHECK(fingerprint(root / "collect" / "datasets") == fingerprint(alone / "datasets"));
+
+    // a second sweep finds everything done and changes nothing
+    const auto before = fingerprint(root / "point_robot-csro-seed0");
+    const Outcome again = run(cmd);
+    INFO(again.output);
+    REQUIRE(again.exit_code == 0);
+    CHECK(again.output.find("40 found complete") == std::string::npos);  // 12 tasks, all found
+    CHECK(again.output.find("12 found complete") != std::string::npos);
+    CHECK(fingerprint(root / "point_robot-csro-seed0") == before);
+
+    const Outcome bad = run(kBinary + " sweep " + quote(kConfig) + " --seeds 3-1");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("--seeds") != std::string::npos);
+  }
+}

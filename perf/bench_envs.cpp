@@ -1,0 +1,112 @@
+// Environment steps per second on one core, per Box2D robot, beside the raw b2World::Step rate
+// of the same world. An env step is what collection pays: denormalised random action, torques
+// every sub-step, the control period's sub-steps, observation, reward and termination, and a
+// reset when the episode ends. The raw figure times the physics alone on that world (hinge
+// torques and b2World::Step, the same actions, episodes of the env's mean length) and counts
+// b2World::Step calls, so env / (raw / substeps) is what the wrapper around Box2D costs.
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "engine/core/rng.hpp"
+#include "envs/box2d/half_cheetah_vel.hpp"
+#include "envs/box2d/hopper_rand_params.hpp"
+#include "envs/box2d/walker_rand_params.hpp"
+#include "perf/bench.hpp"
+
+namespace csro::perf {
+namespace {
+
+float uniform01(void* state) { return static_cast<Rng*>(state)->uniform(); }
+
+template <class E>
+void bench_env(Context& ctx, Table& table, const std::string& robot, double target) {
+  const std::string env_key = "env_" + std::string(E::kName) + "_" + std::string(E::kBackend);
+  const std::string raw_key = "box2d_raw_" + robot;
+  if (!selected(ctx.opt, env_key) && !selected(ctx.opt, raw_key)) return;
+  std::fprintf(stderr, "  %s\n", env_key.c_str());
+
+  E env(envs::TaskFamily{});
+  Rng rng(7, "perf.envs", 0);
+  const envs::UniformSource noise{&rng, uniform01};
+  // a fixed table of random actions keeps the generator out of the timed loop
+  std::vector<typename E::Act> actions(4096);
+  for (auto& a : actions)
+    for (int i = 0; i < E::kActDim; ++i) a[i] = rng.uniform(-1.0f, 1.0f);
+  std::size_t next = 0;
+  int task = 0;
+  auto new_episode = [&] {
+    task = (task + 1) % env.task_count();
+    env.set_task(task);
+    env.reset(noise);
+  };
+  new_episode();
+
+  double env_rate = 0.0, raw_rate = 0.0;
+  std::int64_t calls = 0, episodes = 0;
+  if (selected(ctx.opt, env_key)) {
+    const Timing t = measure(ctx.opt, [&] {
+      const auto r = env.step(actions[next++ % actions.size()]);
+      keep(&r);
+      ++calls;
+      if (r.terminated || r.truncated) {
+        ++episodes;
+        new_episode();
+      }
+    });
+    env_rate = 1e6 / t.median_us;
+    ctx.figures.set(env_key + "_us", t.median_us);
+    ctx.figures.set(env_key + "_steps_per_s", env_rate);
+  }
+
+  const int substeps = env.robot().substeps();
+  if (selected(ctx.opt, raw_key)) {
+    // the physics alone: PlanarRobot::step (the hinge torques and b2World::Step) on the same
+    // actions, in episodes as long as the env's were on average (the hopper falls early)
+    const std::int64_t length = episodes > 0 ? std::max<std::int64_t>(1, calls / episodes) : E::kMaxSteps;
+    envs::box2d::PlanarRobot& physics = env.robot();
+    std::int64_t in_episode = 0;
+    new_episode();
+    const Timing t = measure(ctx.opt, [&] {
+      const auto& a = actions[next++ % actions.size()];
+      std::array<float, E::kActDim> ctrl{};
+      for (int i = 0; i < E::kActDim; ++i) ctrl[static_cast<std::size_t>(i)] = envs::denormalize_action(a[i], -1.0f, 1.0f);
+      physics.step(ctrl);
+      if (++in_episode == length) {
+        in_episode = 0;
+        new_episode();
+      }
+    });
+    raw_rate = substeps * 1e6 / t.median_us;
+    ctx.figures.set(raw_key + "_steps_per_s", raw_rate);
+    ctx.figures.set(raw_key + "_substep_us", t.median_us / substeps);
+  }
+
+  const double ceiling = raw_rate / substeps;  // env steps/s if stepping Box2D were all
+  if (env_rate > 0.0 && raw_rate > 0.0) ctx.figures.set(env_key + "_of_raw_pct", 100.0 * env_rate / ceiling);
+  const bool has_target = target > 0.0 && env_rate > 0.0;
+  table.row({env_key, env_rate > 0.0 ? fmt_num(env_rate, 0) : "-", raw_rate > 0.0 ? fmt_num(raw_rate, 0) : "-",
+             std::to_string(substeps), raw_rate > 0.0 ? fmt_num(ceiling, 0) : "-",
+             env_rate > 0.0 && raw_rate > 0.0 ? fmt_num(100.0 * env_rate / ceiling, 1) : "-",
+             has_target ? ">= " + fmt_num(target, 0) : "-", has_target ? (env_rate >= target ? "yes" : "NO") : "-"});
+  if (has_target)
+    ctx.check_table.row({">= " + fmt_num(target, 0) + " env steps/s (1 core)", env_key + "_steps_per_s",
+                         fmt_num(env_rate, 0), env_rate >= target ? "yes" : "NO"});
+}
+
+}  // namespace
+
+void bench_envs(Context& ctx) {
+  Table table({"env", "env steps/s", "raw b2World::Step/s", "substeps", "raw / substeps", "env % of raw",
+               "target", "met"});
+  bench_env<envs::box2d::HalfCheetahVel>(ctx, table, "cheetah", 25'000.0);
+  bench_env<envs::box2d::HopperRandParams>(ctx, table, "hopper", 0.0);
+  bench_env<envs::box2d::WalkerRandParams>(ctx, table, "walker", 0.0);
+  if (!table.empty()) std::printf("%s(one core; random actions, reset when an episode ends)\n\n",
+                                  (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
+}
+
+}  // namespace csro::perf
