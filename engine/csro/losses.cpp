@@ -190,4 +190,40 @@ float kl_to_prior(int tasks, int latent, const float* mu_t, const float* var_t, 
   return static_cast<float>(w * sum);
 }
 
+namespace {
+// the reference's soft_relu: log(1 + e^-|x|) + max(x, 0), and its derivative sigmoid(x)
+double soft_relu(double x) { return std::log1p(std::exp(-std::abs(x))) + std::max(x, 0.0); }
+double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+}  // namespace
+
+float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, float* div,
+                         float* grad_c_policy) {
+  double sum = 0.0;
+  for (int k = 0; k < rows; ++k) {
+    const double sp = soft_relu(c_policy[k]);
+    const double d = -soft_relu(c_data[k]) + std::log(sp + 1e-8) + 1.0;
+    div[k] = static_cast<float>(d);
+    grad_c_policy[k] = static_cast<float>(sigmoid(c_policy[k]) / (sp + 1e-8));
+    sum += d;
+  }
+  return rows > 0 ? static_cast<float>(sum / rows) : 0.0f;
+}
+
+float dual_critic(int rows, const float* c_data, const float* c_policy, const float* c_interp,
+                  float gp_weight, float* grad_data, float* grad_policy, float* grad_interp) {
+  if (rows == 0) return 0.0f;
+  const double inv = 1.0 / rows;
+  double div = 0.0, gp = 0.0;
+  for (int k = 0; k < rows; ++k) {
+    const double sp = soft_relu(c_policy[k]);
+    div += -soft_relu(c_data[k]) + std::log(sp + 1e-8) + 1.0;
+    grad_data[k] = static_cast<float>(sigmoid(c_data[k]) * inv);         // d(-D)/dc_data
+    grad_policy[k] = static_cast<float>(-sigmoid(c_policy[k]) / (sp + 1e-8) * inv);
+    const double c = c_interp[k], slope = std::sqrt(1e-8 + c * c), excess = std::max(slope - 1.0, 0.0);
+    gp += excess * excess;
+    grad_interp[k] = static_cast<float>(gp_weight * 2.0 * excess * (c / slope) * inv);
+  }
+  return static_cast<float>(-div * inv + gp_weight * gp * inv);
+}
+
 }  // namespace csro::losses

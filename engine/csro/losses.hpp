@@ -52,6 +52,20 @@ float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
              float w_std, float* grad_log_pi, float* grad_q1, float* grad_q2, float* grad_mean,
              float* grad_log_std);
 
+// ---- BRAC, the KL divergence in dual form (spec 3.5) ------------------------------------------
+
+// D_k = -softplus(c(s, a_b)) + log(softplus(c(s, a~)) + 1e-8) + 1, per row, from the dual critic's
+// outputs on the data actions (c_data) and on the policy's actions (c_policy). Writes D (rows)
+// and dD/dc_policy (rows; the policy's gradient flows through it); returns mean_k D_k.
+float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, float* div,
+                         float* grad_c_policy);
+
+// L_c = -mean_k D_k + gp_weight * mean_k max(slope_k - 1, 0)^2 with slope_k = sqrt(1e-8 + c_int^2)
+// (spec 3.5: the reference's "gradient penalty" measures the critic's output at the interpolated
+// action, not its gradient; kept as written). Writes dL_c/dc for the three row sets.
+float dual_critic(int rows, const float* c_data, const float* c_policy, const float* c_interp,
+                  float gp_weight, float* grad_data, float* grad_policy, float* grad_interp);
+
 // ---- Offline PEARL (../shared/spec/baselines.md section 2.2) ----------------------------------
 
 // The product of the n Gaussian factors of each task, per latent d: the encoder's raw outputs

@@ -8,9 +8,13 @@
 //
 // What the reference computes twice with the same result is computed once here: it runs the
 // encoder five times per step, but the encoder's parameters only change at the Adam step in 10,
-// so steps 3 and 9 see the same e. What is switched off is not computed at all: with
-// use_brac = false (the point robot) there is no dual critic, no divergence and no alpha update
-// (alpha has no effect there; the reference still trains them, spec 9.2).
+// so steps 3 and 9 see the same e (and the extra dual-critic batches of step 5 reuse z). What is
+// switched off is not computed at all: with use_brac = false (the point robot) there is no dual
+// critic, no divergence and no alpha update (alpha has no effect there; the reference still
+// trains them, spec 9.2). With use_brac = true (locomotion): the dual KL critic c takes c_iter
+// Adam steps per step (the first on this RL batch, the others on fresh batches of the same
+// tasks), the policy loss gains sg(alpha) * D(s, a~, a_b) through a~ (spec 3.5, 3.9), and
+// alpha_var moves by alpha_lr * (mean D - target_divergence), used clipped to [0, alpha_max] (3.6).
 //
 // Offline PEARL (algo.name = "offpearl", ../shared/spec/baselines.md 2.2) is this trainer with
 // PEARL's probabilistic encoder in place of the CSRO one: 2L outputs per context row, a product of
@@ -68,6 +72,7 @@ struct StepStats {
   float vd_loss = 0, club_loss = 0, z_loss = 0;
   float q_mean = 0, v_mean = 0, log_pi_mean = 0, policy_mean = 0, policy_log_std = 0;
   float z_mean_abs = 0;
+  float dual_critic_loss = 0, divergence = 0, alpha = 0;  // BRAC (0 with use_brac = false)
 };
 
 template <class D>
@@ -104,8 +109,8 @@ class Trainer {
            a.embedding_batch_size);
     if (a.batch_size > D::kMaxBatch)
       fail("algo.batch_size", "at most " + std::to_string(D::kMaxBatch), a.batch_size);
-    if (a.use_brac)
-      fail("algo.use_brac", "false (BRAC lands with the locomotion environments)", 1);
+    if (a.use_value_penalty)
+      fail("algo.use_value_penalty", "false (the reference keeps it off; not implemented)", 1);
     if (cfg.env.n_train_tasks > 1024)
       fail("env.n_train_tasks", "at most 1024", cfg.env.n_train_tasks);
     if (a.meta_batch > cfg.env.n_train_tasks)
@@ -125,14 +130,20 @@ class Trainer {
     b += 4 * QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
     b += VNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
     b += VNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
+    b += QNet::kArenaBytes;  // the dual critic c
+    b += QNet::template Tape<3 * D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
+    b += Policy::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
     b += Encoder::template Tape<D::kMaxEvalContext>::arena_bytes(TapeMode::inference);
     b += Policy::template Tape<1>::arena_bytes(TapeMode::inference);
     // plain buffers (see allocate_buffers), plus 64-byte rounding slack for each of them
     constexpr std::size_t sample = std::max(D::kMaxContext, D::kMaxBatch);
     const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 7 * L + D::kMaxEvalContext * L +
                                rl * (2 * S + A + 2 + 2 * (S + L) + 4 * (S + A + L) + 12 * A + 6) +
+                               rl * (6 * (S + A + L) + (S + L) + 2 * S + 6 * A + 9) + D::kMaxTasks * L +  // BRAC
                                sample * (2 * S + A + 3);
-    return b + floats * sizeof(float) + rl * A + 64 * Arena::kAlign;
+    return b + floats * sizeof(float) + rl * A + 128 * Arena::kAlign;  // alignment slack: < 128 buffers
   }
 
   // FOCAL is this trainer without the min-MI term: algo.name = "focal" turns the CLUB net off
@@ -160,6 +171,7 @@ class Trainer {
         q2_(arena_, "q2", adam(cfg.algo.qf_lr)),
         v_(arena_, "v", adam(cfg.algo.vf_lr)),
         v_target_(arena_, "v_target", adam(cfg.algo.vf_lr)),
+        c_(arena_, "dual_critic", adam(cfg.algo.c_lr)),
         enc_tape_(arena_, "tape.encoder"),
         pearl_tape_(arena_, "tape.pearl_encoder"),
         club_tape_(arena_, "tape.club"),
@@ -170,6 +182,10 @@ class Trainer {
         q2_new_tape_(arena_, "tape.q2_new"),
         v_tape_(arena_, "tape.v"),
         v_target_tape_(arena_, "tape.v_target", nn::TapeMode::inference),
+        c_tape_(arena_, "tape.dual_critic"),
+        c_policy_tape_(arena_, "tape.dual_critic_policy"),
+        c_data_tape_(arena_, "tape.dual_critic_data", nn::TapeMode::inference),
+        extra_policy_tape_(arena_, "tape.extra_policy", nn::TapeMode::inference),
         eval_enc_tape_(arena_, "tape.eval_encoder", nn::TapeMode::inference),
         eval_pearl_tape_(arena_, "tape.eval_pearl_encoder", nn::TapeMode::inference),
         eval_policy_tape_(arena_, "tape.eval_policy", nn::TapeMode::inference),
@@ -185,6 +201,8 @@ class Trainer {
     v_.init(init);
     v_target_.copy_params_from(v_);  // spec 2: the target starts as an exact copy
     pearl_encoder_.init(init);       // last, so the other nets' initial weights do not depend on it
+    c_.init(init);                   // (likewise)
+    alpha_var_ = static_cast<float>(cfg.algo.alpha_init);
     allocate_buffers();
   }
 
@@ -198,7 +216,7 @@ class Trainer {
     // 1-2. meta-batch without replacement, context batch, RL batch (spec 4 steps 1-2)
     draw_meta_batch(static_cast<int>(train.size()), T);
     for (int t = 0; t < T; ++t) sample_context(*train[static_cast<std::size_t>(batch_tasks_[t])], t, N);
-    for (int t = 0; t < T; ++t) sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B);
+    for (int t = 0; t < T; ++t) sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B, main_batch());
 
     // 3. encoder over the context; z_t = mean_j e_tj (offpearl: a sample of the task posterior)
     const float* e = nullptr;
@@ -221,11 +239,25 @@ class Trainer {
     split_policy_output(pout, rl_rows);
     for (int i = 0; i < rl_rows * A; ++i) eps_[i] = rng_noise_.normal();
     kernels::active().tanh_gaussian_forward(rl_rows, A, mean_, log_std_, eps_, u_, a_new_, log_pi_);
+    build_new_action_inputs(rl_rows);  // [s, a~, z]: for the dual critic now and the Q nets in 11
 
     // 4. critics on the data actions, V on (s, z); 7. target V on (s', z), no gradient
     const float* q1 = q1_.forward(pool, x_saz_, rl_rows, q1_tape_);
     const float* q2 = q2_.forward(pool, x_saz_, rl_rows, q2_tape_);
     const float* v = v_.forward(pool, x_sz_, rl_rows, v_tape_);
+    // 5-6. BRAC: the dual critic's c_iter steps, then the divergence estimate with the updated c
+    if (cfg_.use_brac) {
+      st.dual_critic_loss = dual_critic_step(pool, x_saz_, x_sanz_, rl_rows);
+      for (int i = 1; i < cfg_.c_iter; ++i) {
+        for (int t = 0; t < T; ++t)
+          sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B, extra_batch());
+        extra_policy_actions(pool, T, B);
+        dual_critic_step(pool, x_extra_saz_, x_extra_sanz_, rl_rows);
+      }
+      const float* cd = c_.forward(pool, x_saz_, rl_rows, c_data_tape_);
+      const float* cp = c_.forward(pool, x_sanz_, rl_rows, c_policy_tape_);
+      st.divergence = losses::kl_dual_divergence(rl_rows, cd, cp, div_, grad_div_);
+    }
     const float* vt = v_target_.forward(pool, x_next_z_, rl_rows, v_target_tape_);
     losses::q_target(rl_rows, rew_, done_, vt, static_cast<float>(cfg_.reward_scale),
                      static_cast<float>(cfg_.discount), y_);
@@ -318,7 +350,6 @@ class Trainer {
   // steps 11-14, the same for every algorithm
   void finish_step(ThreadPool& pool, StepStats& st, int T, int rl_rows, const float* q1, const float* v) noexcept {
     // 11. min Q on the new actions with the updated critics
-    build_new_action_inputs(rl_rows);
     const float* q1n = q1_.forward(pool, x_sanz_, rl_rows, q1_new_tape_);
     const float* q2n = q2_.forward(pool, x_sanz_, rl_rows, q2_new_tape_);
 
@@ -342,13 +373,17 @@ class Trainer {
         const std::ptrdiff_t col = static_cast<std::ptrdiff_t>(k) * (S + A + L) + S + i;
         grad_a_[k * A + i] = grad_x1_[col] + grad_x2_[col];
       }
+    if (cfg_.use_brac) add_divergence_to_policy(pool, st, rl_rows);
     kernels::active().tanh_gaussian_backward(rl_rows, A, log_std_, eps_, a_new_, grad_a_,
                                              grad_log_pi_, grad_mean_, grad_log_std_);
     join_policy_grad(rl_rows);
     policy_.zero_grad();
     policy_.backward(pool, policy_tape_, grad_pout_, nullptr);
     policy_.adam_step(pool);
-    // 14. alpha: nothing to do without BRAC (see the header comment)
+    // 14. alpha: dual ascent towards the target divergence (nothing to do without BRAC)
+    if (cfg_.use_brac && cfg_.train_alpha)
+      alpha_var_ += static_cast<float>(cfg_.alpha_lr * (static_cast<double>(st.divergence) - cfg_.target_divergence));
+    st.alpha = alpha();
 
     summarize(st, T, rl_rows, q1, v);
   }
@@ -416,6 +451,12 @@ class Trainer {
     std::vector<std::byte> vt;
     v_target_.save_params(vt);
     put("v_target.params", vt);
+    if (cfg_.use_brac) {  // only then: point-robot files are unchanged
+      net("dual_critic", c_);
+      std::vector<std::byte> a(sizeof alpha_var_);
+      std::memcpy(a.data(), &alpha_var_, sizeof alpha_var_);
+      put("alpha", a);
+    }
     std::vector<std::byte> r;
     for (const Rng* g : {&rng_tasks_, &rng_sample_, &rng_noise_}) append_rng(r, g->state());
     put("rng", r);
@@ -434,6 +475,13 @@ class Trainer {
     net("q2", q2_);
     net("v", v_);
     v_target_.load_params(get("v_target.params"), source);
+    if (cfg_.use_brac) {
+      net("dual_critic", c_);
+      const std::span<const std::byte> a = get("alpha");
+      if (a.size() != sizeof alpha_var_)
+        throw Error({.file = source, .key = "alpha", .expected = "4 bytes", .found = std::to_string(a.size()) + " bytes"});
+      std::memcpy(&alpha_var_, a.data(), sizeof alpha_var_);
+    }
     const std::span<const std::byte> r = get("rng");
     if (r.size() != 3 * kRngStateBytes)
       throw Error({.file = source, .key = "rng", .expected = std::to_string(3 * kRngStateBytes) + " bytes",
@@ -531,6 +579,27 @@ class Trainer {
     reg_mean_ = buf<float>(rl * A, "grad.reg_mean");
     reg_log_std_ = buf<float>(rl * A, "grad.reg_log_std");
     grad_pout_ = buf<float>(rl * 2 * A, "grad.policy_out");
+    x_c_ = buf<float>(3 * rl * (S + A + L), "brac.x_c");
+    grad_c_ = buf<float>(3 * rl, "brac.grad_c");
+    x_obs_ = buf<float>(rl * S, "brac.extra.obs");
+    x_act_ = buf<float>(rl * A, "brac.extra.act");
+    x_rew_ = buf<float>(rl, "brac.extra.rew");
+    x_next_ = buf<float>(rl * S, "brac.extra.next_obs");
+    x_done_ = buf<float>(rl, "brac.extra.done");
+    x_extra_sz_ = buf<float>(rl * (S + L), "brac.extra.sz");
+    x_extra_saz_ = buf<float>(rl * (S + A + L), "brac.extra.saz");
+    x_extra_sanz_ = buf<float>(rl * (S + A + L), "brac.extra.sanz");
+    x_mean_ = buf<float>(rl * A, "brac.extra.mean");
+    x_log_std_ = buf<float>(rl * A, "brac.extra.log_std");
+    x_eps_ = buf<float>(rl * A, "brac.extra.eps");
+    x_u_ = buf<float>(rl * A, "brac.extra.u");
+    x_anew_ = buf<float>(rl * A, "brac.extra.a");
+    x_log_pi_ = buf<float>(rl, "brac.extra.log_pi");
+    x_z_ = buf<float>(D::kMaxTasks * L, "brac.extra.z");
+    div_ = buf<float>(rl, "brac.div");
+    grad_div_ = buf<float>(rl, "brac.grad_div");
+    grad_cdiv_ = buf<float>(rl, "brac.grad_cdiv");
+    grad_xc_ = buf<float>(rl * (S + A + L), "brac.grad_x");
     rows_ = buf<std::uint32_t>(std::max<std::size_t>(D::kMaxContext, D::kMaxBatch), "rows");
     s_obs_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.obs");
     s_act_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * A, "s.act");
@@ -568,14 +637,100 @@ class Trainer {
     }
   }
 
-  void sample_rl(const TaskBuffer& buffer, int t, int B) noexcept {
+  // where an RL batch goes: the step's batch, or the dual critic's extra batches (step 5)
+  struct RlBatch {
+    float *obs, *act, *rew, *next_obs, *done;
+  };
+  RlBatch main_batch() const noexcept { return {obs_, act_, rew_, next_obs_, done_}; }
+  RlBatch extra_batch() const noexcept { return {x_obs_, x_act_, x_rew_, x_next_, x_done_}; }
+
+  void sample_rl(const TaskBuffer& buffer, int t, int B, const RlBatch& to) noexcept {
     buffer.sample(rng_sample_, static_cast<std::size_t>(B), sample_into());
     const std::ptrdiff_t k0 = static_cast<std::ptrdiff_t>(t) * B;
-    std::memcpy(obs_ + k0 * S, s_obs_, sizeof(float) * B * S);
-    std::memcpy(act_ + k0 * A, s_act_, sizeof(float) * B * A);
-    std::memcpy(rew_ + k0, s_rew_, sizeof(float) * B);
-    std::memcpy(next_obs_ + k0 * S, s_next_, sizeof(float) * B * S);
-    std::memcpy(done_ + k0, s_done_, sizeof(float) * B);
+    std::memcpy(to.obs + k0 * S, s_obs_, sizeof(float) * B * S);
+    std::memcpy(to.act + k0 * A, s_act_, sizeof(float) * B * A);
+    std::memcpy(to.rew + k0, s_rew_, sizeof(float) * B);
+    std::memcpy(to.next_obs + k0 * S, s_next_, sizeof(float) * B * S);
+    std::memcpy(to.done + k0, s_done_, sizeof(float) * B);
+  }
+
+  float alpha() const noexcept {
+    return cfg_.use_brac ? std::clamp(alpha_var_, 0.0f, static_cast<float>(cfg_.alpha_max)) : 0.0f;
+  }
+
+  // One Adam step of the dual critic on L_c (spec 3.5): rows [s, a_b, z] and [s, a~, z] given,
+  // the interpolated [s, a~ + u (a_b - a~), z] with u ~ U(0, 1) built here; a~ and z detached.
+  float dual_critic_step(ThreadPool& pool, const float* x_data, const float* x_policy, int rows) noexcept {
+    constexpr int W = S + A + L;
+    const std::ptrdiff_t block = static_cast<std::ptrdiff_t>(rows) * W;
+    std::memcpy(x_c_, x_data, sizeof(float) * block);
+    std::memcpy(x_c_ + block, x_policy, sizeof(float) * block);
+    float* interp = x_c_ + 2 * block;
+    std::memcpy(interp, x_policy, sizeof(float) * block);
+    for (int k = 0; k < rows; ++k) {
+      const float u = rng_noise_.uniform();
+      for (int i = 0; i < A; ++i) {
+        const std::ptrdiff_t col = static_cast<std::ptrdiff_t>(k) * W + S + i;
+        interp[col] = x_policy[col] + u * (x_data[col] - x_policy[col]);
+      }
+    }
+    const float* c = c_.forward(pool, x_c_, 3 * rows, c_tape_);
+    constexpr float kGpWeight = 5.0f;  // spec 3.5
+    const float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, kGpWeight, grad_c_, grad_c_ + rows,
+                                           grad_c_ + 2 * rows);
+    c_.zero_grad();
+    c_.backward(pool, c_tape_, grad_c_, nullptr);
+    c_.adam_step(pool);
+    return loss;
+  }
+
+  // The extra batch's rows for the dual critic: z as in this step (offpearl: a fresh posterior
+  // sample, as the reference redraws it), a~ sampled from the current policy.
+  void extra_policy_actions(ThreadPool& pool, int T, int B) noexcept {
+    const float* z = z_;
+    if (pearl_) {
+      for (int i = 0; i < T * L; ++i) x_z_[i] = post_mu_[i] + std::sqrt(post_var_[i]) * rng_noise_.normal();
+      z = x_z_;
+    }
+    const int rows = T * B;
+    for (int t = 0; t < T; ++t)
+      for (int b = 0; b < B; ++b) {
+        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
+        std::memcpy(x_extra_sz_ + k * (S + L), x_obs_ + k * S, sizeof(float) * S);
+        std::memcpy(x_extra_sz_ + k * (S + L) + S, z + t * L, sizeof(float) * L);
+      }
+    const float* out = policy_.forward(pool, x_extra_sz_, rows, extra_policy_tape_);
+    for (int k = 0; k < rows; ++k)
+      for (int i = 0; i < A; ++i) {
+        x_mean_[k * A + i] = out[k * 2 * A + i];
+        x_log_std_[k * A + i] = std::clamp(out[k * 2 * A + A + i], kLogStdMin, kLogStdMax);
+      }
+    for (int i = 0; i < rows * A; ++i) x_eps_[i] = rng_noise_.normal();
+    kernels::active().tanh_gaussian_forward(rows, A, x_mean_, x_log_std_, x_eps_, x_u_, x_anew_, x_log_pi_);
+    constexpr int W = S + A + L;
+    for (int t = 0; t < T; ++t)
+      for (int b = 0; b < B; ++b) {
+        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
+        float* data = x_extra_saz_ + k * W;
+        std::memcpy(data, x_obs_ + k * S, sizeof(float) * S);
+        std::memcpy(data + S, x_act_ + k * A, sizeof(float) * A);
+        std::memcpy(data + S + A, z + t * L, sizeof(float) * L);
+        float* pol = x_extra_sanz_ + k * W;
+        std::memcpy(pol, data, sizeof(float) * W);
+        std::memcpy(pol + S, x_anew_ + k * A, sizeof(float) * A);
+      }
+  }
+
+  // L_pi += sg(alpha) * mean_k D_k: its gradient reaches a~ through c(s, a~, z) (spec 3.9)
+  void add_divergence_to_policy(ThreadPool& pool, StepStats& st, int rows) noexcept {
+    constexpr int W = S + A + L;
+    const float a = alpha();
+    st.policy_loss += a * st.divergence;
+    const float scale = a / static_cast<float>(rows);
+    for (int k = 0; k < rows; ++k) grad_cdiv_[k] = scale * grad_div_[k];
+    c_.backward_input(pool, c_policy_tape_, grad_cdiv_, grad_xc_);
+    for (int k = 0; k < rows; ++k)
+      for (int i = 0; i < A; ++i) grad_a_[k * A + i] += grad_xc_[static_cast<std::ptrdiff_t>(k) * W + S + i];
   }
 
   // out_t = mean_j e_tj, summed in j order then scaled by 1/N (reference: torch.mean)
@@ -675,12 +830,16 @@ class Trainer {
   Policy policy_;
   QNet q1_, q2_;
   VNet v_, v_target_;
+  QNet c_;  // the BRAC dual critic c(s, a, z): the Q nets' shape (spec 2)
   typename Encoder::template Tape<D::kMaxCtxRows> enc_tape_;
   typename PearlEncoder::template Tape<D::kMaxCtxRows> pearl_tape_;
   typename ClubNet::template Tape<D::kMaxCtxRows> club_tape_;
   typename Policy::template Tape<D::kMaxRlRows> policy_tape_;
   typename QNet::template Tape<D::kMaxRlRows> q1_tape_, q2_tape_, q1_new_tape_, q2_new_tape_;
   typename VNet::template Tape<D::kMaxRlRows> v_tape_, v_target_tape_;
+  typename QNet::template Tape<3 * D::kMaxRlRows> c_tape_;
+  typename QNet::template Tape<D::kMaxRlRows> c_policy_tape_, c_data_tape_;
+  typename Policy::template Tape<D::kMaxRlRows> extra_policy_tape_;
   typename Encoder::template Tape<D::kMaxEvalContext> eval_enc_tape_;
   typename PearlEncoder::template Tape<D::kMaxEvalContext> eval_pearl_tape_;
   typename Policy::template Tape<1> eval_policy_tape_;
@@ -703,6 +862,13 @@ class Trainer {
   float *grad_x1_ = nullptr, *grad_x2_ = nullptr, *grad_a_ = nullptr;
   float *grad_mean_ = nullptr, *grad_log_std_ = nullptr, *reg_mean_ = nullptr, *reg_log_std_ = nullptr;
   float* grad_pout_ = nullptr;
+  float alpha_var_ = 0.0f;  // BRAC alpha before clipping
+  float *x_c_ = nullptr, *grad_c_ = nullptr;
+  float *x_obs_ = nullptr, *x_act_ = nullptr, *x_rew_ = nullptr, *x_next_ = nullptr, *x_done_ = nullptr;
+  float *x_extra_sz_ = nullptr, *x_extra_saz_ = nullptr, *x_extra_sanz_ = nullptr;
+  float *x_mean_ = nullptr, *x_log_std_ = nullptr, *x_eps_ = nullptr, *x_u_ = nullptr, *x_anew_ = nullptr;
+  float *x_log_pi_ = nullptr, *x_z_ = nullptr;
+  float *div_ = nullptr, *grad_div_ = nullptr, *grad_cdiv_ = nullptr, *grad_xc_ = nullptr;
   std::uint32_t* rows_ = nullptr;
   float *s_obs_ = nullptr, *s_act_ = nullptr, *s_rew_ = nullptr, *s_next_ = nullptr, *s_done_ = nullptr;
 };

@@ -146,4 +146,29 @@ TEST_SUITE("unit") {
     CHECK(gmu == 0.0f);
     CHECK(gvar == doctest::Approx(0.0f));
   }
+
+  // ---- BRAC (spec 3.5); softplus(0) = ln 2, softplus(1) = 1.3132617, softplus(-1) = 0.3132617 ----
+  TEST_CASE("loss fixture: BRAC KL dual divergence and its gradient through the policy's critic value") {
+    const float cd[] = {0.0f, 1.0f}, cp[] = {0.0f, -1.0f};
+    float div[2], grad[2];
+    // D_0 = -ln 2 + ln(ln 2) + 1 = -0.0596601; D_1 = -1.3132617 + ln(0.3132617) + 1 = -1.4739780
+    CHECK(L::kl_dual_divergence(2, cd, cp, div, grad) == doctest::Approx(-0.7668191f).epsilon(1e-5));
+    CHECK(div[0] == doctest::Approx(-0.0596601f).epsilon(1e-5));
+    CHECK(div[1] == doctest::Approx(-1.4739780f).epsilon(1e-5));
+    CHECK(grad[0] == doctest::Approx(0.7213475f).epsilon(1e-5));  // sigmoid(0) / ln 2
+    CHECK(grad[1] == doctest::Approx(0.8585200f).epsilon(1e-5));  // sigmoid(-1) / softplus(-1)
+  }
+
+  TEST_CASE("loss fixture: BRAC dual critic loss with the output-value penalty quirk") {
+    const float cd[] = {0.0f, 1.0f}, cp[] = {0.0f, -1.0f}, ci[] = {0.5f, -2.0f};
+    float gd[2], gp[2], gi[2];
+    // -mean D = 0.7668191; slopes 0.5 and 2: penalty 5 * mean(0, 1) = 2.5
+    CHECK(L::dual_critic(2, cd, cp, ci, 5.0f, gd, gp, gi) == doctest::Approx(3.2668191f).epsilon(1e-5));
+    CHECK(gd[0] == doctest::Approx(0.25f).epsilon(1e-5));        // sigmoid(c_data) / rows
+    CHECK(gd[1] == doctest::Approx(0.3655293f).epsilon(1e-5));
+    CHECK(gp[0] == doctest::Approx(-0.3606738f).epsilon(1e-5));  // -sigmoid(c) / softplus(c) / rows
+    CHECK(gp[1] == doctest::Approx(-0.4292600f).epsilon(1e-5));
+    CHECK(gi[0] == 0.0f);                                         // |c| <= 1: no penalty
+    CHECK(gi[1] == doctest::Approx(-5.0f).epsilon(1e-5));        // 5 * 2 * (2 - 1) * (-2 / 2) / rows
+  }
 }

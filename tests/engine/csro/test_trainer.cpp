@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -199,6 +200,44 @@ TEST_SUITE("unit") {
       differs = differs || z0[d] != z1[d];
     }
     CHECK(differs);  // two posterior samples
+  }
+
+  TEST_CASE("brac trainer: dual critic steps and alpha dual ascent - no heap - same bytes on 1 and 2 threads") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    for (const char* algo : {"csro", "offpearl"}) {
+      CAPTURE(algo);
+      auto cfg = tiny_config(algo);
+      cfg.algo.use_brac = true;
+      cfg.algo.alpha_init = 50.0;
+      Tiny::check_config(cfg, "tiny.toml");
+      std::map<std::string, std::vector<std::byte>> states[2];
+      for (int threads = 1; threads <= 2; ++threads) {
+        csro::ThreadPool pool(threads);
+        Tiny trainer(cfg, 8);
+        const auto before = state_of(trainer);
+        REQUIRE(before.count("dual_critic.params") == 1);
+        float alpha_before = 50.0f;
+        for (int i = 0; i < 4; ++i) {
+          const auto st = trainer.step(pool, train);
+          CHECK(std::isfinite(st.dual_critic_loss));
+          CHECK(std::isfinite(st.divergence));
+          CHECK(std::isfinite(st.policy_loss));
+          // alpha_var += 1.0 * (D - 0.05), used clipped to [0, alpha_max]
+          CHECK(st.alpha == doctest::Approx(std::clamp(alpha_before + (st.divergence - 0.05f), 0.0f, 2000.0f)));
+          alpha_before = st.alpha;
+        }
+        const auto after = state_of(trainer);
+        CHECK(after.at("dual_critic.params") != before.at("dual_critic.params"));
+        csro::test::AllocationCount count;
+        trainer.step(pool, train);
+        CHECK(count.delta() == 0);
+        states[threads - 1] = state_of(trainer);
+      }
+      CHECK(states[0] == states[1]);
+    }
+    // without BRAC no dual critic is saved (point-robot checkpoints keep their layout)
+    CHECK(state_of(Tiny(tiny_config(), 8)).count("dual_critic.params") == 0);
   }
 
   TEST_CASE("meta-test protocols: episode counts and scores follow the reference schedules") {
