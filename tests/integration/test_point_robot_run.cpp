@@ -18,12 +18,13 @@
 #include <vector>
 
 #include "engine/data/hash.hpp"
+#include "tests/support/cli_run.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kBinary = std::string(CSRO_BINARY_DIR) + "/csro";
+const std::string kBinary = csro::test::kCsroBinary;
 const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
 
 // A few hundred steps of everything: 12 tasks (9 train, test tasks 2 6 10), SAC agents of 300
@@ -38,12 +39,11 @@ const std::vector<std::string> kTiny = {
     "algo.num_train_steps_per_itr=4", "algo.num_steps_per_eval=40", "algo.num_evals=1",
     "util.checkpoint_every=1"};
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout + stderr
-};
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
+using csro::test::fingerprint;
+using csro::test::Outcome;
+using csro::test::quote;
+using csro::test::run;
+using csro::test::scratch;
 
 std::string command(const fs::path& out, int threads, const std::vector<std::string>& extra) {
   std::string cmd = kBinary + " run " + quote(kConfig) + " --out " + quote(out.string()) +
@@ -51,48 +51,6 @@ std::string command(const fs::path& out, int threads, const std::vector<std::str
   for (const auto& s : kTiny) cmd += " --set " + quote(s);
   for (const auto& s : extra) cmd += " " + s;
   return cmd;
-}
-
-Outcome run(const std::string& cmd) {
-  Outcome o;
-  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) o.output.append(buf, n);
-  const int status = ::pclose(p);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return o;
-}
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(CSRO_BINARY_DIR) / "test-tmp" / ("run-" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir.parent_path());
-  return dir;
-}
-
-// sha256 of every file that must be byte-identical between equivalent runs
-std::vector<std::pair<std::string, std::string>> fingerprint(const fs::path& dir) {
-  std::vector<std::pair<std::string, std::string>> out;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
-    const std::string rel = fs::relative(f, dir).string();
-    // wall-clock files and results.json (it carries wall time) are excluded; config.toml also
-    // records util.threads and util.out_dir, which differ on purpose, so only its hash line counts
-    if (rel.find("timing") != std::string::npos || rel == "results.json") continue;
-    if (rel == "config.toml") {
-      std::ifstream in(f);
-      std::string hash_line;
-      std::getline(in, hash_line);
-      out.emplace_back(rel, hash_line);
-      continue;
-    }
-    out.emplace_back(rel, csro::sha256_file(f));
-  }
-  return out;
 }
 
 }  // namespace

@@ -1,0 +1,50 @@
+// The quick cheetah pipeline (Box2D, BRAC on) at a reduced step count through the csro binary:
+// it completes, prints the table, and gives the same bytes with 1 and 2 threads.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tests/support/cli_run.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using csro::test::quote;
+
+// 12 tasks (9 train, test tasks 2 6 10), 300-step behaviour agents, 2 iterations of 3 steps
+const std::vector<std::string> kTinyCheetah = {
+    "env.n_tasks=12", "env.n_train_tasks=9", "env.n_eval_tasks=3", "collect.total_steps=300",
+    "collect.seed_steps=100", "collect.eval_every=100", "collect.batch_size=32", "collect.sample_eval_episodes=1",
+    "data.train_epoch=[100, 300, 100]", "data.eval_epoch=[100, 300, 100]", "data.n_trj=1",
+    "algo.meta_batch=4", "algo.embedding_batch_size=32", "algo.batch_size=16", "algo.num_iterations=2",
+    "algo.num_train_steps_per_itr=3", "algo.num_steps_per_eval=200", "algo.num_exp_traj_eval=1",
+    "util.checkpoint_every=1"};
+
+std::string cheetah_command(const fs::path& out, int threads) {
+  std::string cmd = csro::test::kCsroBinary + " run " +
+                    quote(std::string(CSRO_SOURCE_DIR) + "/configs/cheetah_vel_quick.toml") + " --out " +
+                    quote(out.string()) + " --threads " + std::to_string(threads);
+  for (const auto& s : kTinyCheetah) cmd += " --set " + quote(s);
+  return cmd;
+}
+
+}  // namespace
+
+TEST_SUITE("integration") {
+  TEST_CASE("cheetah quick pipeline: completes with BRAC - same bytes on 1 and 2 threads") {
+    const fs::path a = csro::test::scratch("cheetah-a"), b = csro::test::scratch("cheetah-b");
+    const auto ra = csro::test::run(cheetah_command(a, 2));
+    INFO(ra.output);
+    REQUIRE(ra.exit_code == 0);
+    CHECK(ra.output.find("cheetah_vel / csro / seed 0") != std::string::npos);  // the table
+    CHECK(fs::exists(a / "results.json"));
+    const auto rb = csro::test::run(cheetah_command(b, 1));
+    INFO(rb.output);
+    REQUIRE(rb.exit_code == 0);
+    const auto fa = csro::test::fingerprint(a), fb = csro::test::fingerprint(b);
+    CHECK(fa.size() > 10);
+    CHECK(fa == fb);
+  }
+}
