@@ -188,7 +188,9 @@ void write_logs(const fs::path& run_dir, const Result& result) {
   for (const EvalRow& r : result.rows) text += row_line(r);
   write_file_atomic(run_dir / "collect.csv", text);
 
-  // wall-clock figures: not deterministic, kept apart from collect.csv
+  // wall-clock figures: not deterministic, kept apart from collect.csv; a call that collected
+  // nothing keeps the figures of the one that did
+  if (result.timing.empty()) return;
   std::string t =
       "task,label,wall_seconds,env_steps,updates,update_seconds,update_gflop,update_gflops,"
       "env_steps_per_second,updates_per_second\n";
