@@ -22,6 +22,7 @@
 #include <span>
 
 #include "envs/box2d/planar_model.hpp"
+#include "envs/env.hpp"
 
 class b2Body;
 class b2World;
@@ -54,6 +55,19 @@ struct PhysicsScale {
   std::array<float, kMaxBodies + 1> friction; // [0] the floor, [1 + i] body i's capsules
   static PhysicsScale nominal() noexcept;
 };
+
+// The motor controls of an action in [-1, 1]^N (every planar robot's ctrlrange is [-1, 1]) and
+// their squared norm for the control cost.
+template <int N, class Action>
+double controls_of(const Action& action, std::array<float, N>& ctrl) noexcept {
+  double sq = 0.0;
+  for (int i = 0; i < N; ++i) {
+    const float u = denormalize_action(action[i], -1.0f, 1.0f);
+    ctrl[static_cast<std::size_t>(i)] = u;
+    sq += static_cast<double>(u) * u;
+  }
+  return sq;
+}
 
 class PlanarRobot {
  public:

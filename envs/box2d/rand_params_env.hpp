@@ -81,12 +81,7 @@ class RandParamsEnv {
 
   StepResult<kObsDim> step(const Act& action) noexcept {
     std::array<float, kActDim> ctrl{};
-    double ctrl_sq = 0.0;
-    for (int i = 0; i < kActDim; ++i) {
-      const float u = denormalize_action(action[i], -1.0f, 1.0f);
-      ctrl[static_cast<std::size_t>(i)] = u;
-      ctrl_sq += static_cast<double>(u) * u;
-    }
+    const double ctrl_sq = controls_of<kActDim>(action, ctrl);
     const float x_before = robot_.root_x();
     robot_.step(ctrl);
     ++steps_;

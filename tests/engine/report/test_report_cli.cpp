@@ -8,6 +8,8 @@
 
 #include <doctest/doctest.h>
 
+#include "tests/support/cli_run.hpp"
+
 #include "tests/engine/data/temp_dir.hpp"
 #include "tests/engine/report/fake_run.hpp"
 
@@ -15,12 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kBinary = std::string(CSRO_BINARY_DIR) + "/csro";
-
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout + stderr
-};
+const std::string kBinary = csro::test::kCsroBinary;
+using csro::test::Outcome;
 
 // built by appends: `"'" + temporary` trips a GCC 12 -Wrestrict false positive
 std::string q(const fs::path& p) {
@@ -31,14 +29,7 @@ std::string q(const fs::path& p) {
 }
 
 Outcome run(const std::string& args, const std::string& env = "") {
-  Outcome o;
-  std::FILE* p = ::popen((env + " " + kBinary + " " + args + " 2>&1").c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) o.output.append(buf, n);
-  const int status = ::pclose(p);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return o;
+  return csro::test::run(env + " " + kBinary + " " + args);
 }
 
 bool contains(const std::string& text, const std::string& part) {
