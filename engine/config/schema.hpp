@@ -146,6 +146,7 @@ struct AlgoConfig {
   bool train_alpha = true;             ///< dual ascent on alpha towards target_divergence
   double target_divergence = 0.05;     ///< divergence target of the alpha update
   bool use_value_penalty = false;      ///< BRAC penalty in the V target too
+  bool true_gradient_penalty = false;  ///< penalise ||dc/da|| (WGAN-GP), not the reference's |c|
   bool max_entropy = true;             ///< keep -log pi in the V target
   double policy_mean_reg_weight = 1e-3;       ///< L2 weight on the policy mean
   double policy_std_reg_weight = 1e-3;        ///< L2 weight on the policy log-std
@@ -197,6 +198,7 @@ inline void describe(AlgoConfig& c, FieldList& f) {
   f.add("train_alpha", c.train_alpha);
   f.add("target_divergence", c.target_divergence, {0.0, 1e9});
   f.add("use_value_penalty", c.use_value_penalty);
+  f.add("true_gradient_penalty", c.true_gradient_penalty);
   f.add("max_entropy", c.max_entropy);
   f.add("policy_mean_reg_weight", c.policy_mean_reg_weight, {0.0, 1e9});
   f.add("policy_std_reg_weight", c.policy_std_reg_weight, {0.0, 1e9});

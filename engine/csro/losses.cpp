@@ -130,6 +130,25 @@ float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
   return static_cast<float>(s / rows + reg);
 }
 
+float input_gradient_penalty(int rows, int width, int a_col, int act_dim, const float* gx,
+                             float gp_weight, float* v) {
+  if (rows == 0) return 0.0f;
+  const double inv = 1.0 / rows;
+  double sum = 0.0;
+  for (int k = 0; k < rows; ++k) {
+    const float* g = gx + static_cast<std::ptrdiff_t>(k) * width + a_col;
+    float* out = v + static_cast<std::ptrdiff_t>(k) * width;
+    std::fill(out, out + width, 0.0f);
+    double sq = 1e-8;
+    for (int i = 0; i < act_dim; ++i) sq += static_cast<double>(g[i]) * g[i];
+    const double norm = std::sqrt(sq), excess = std::max(norm - 1.0, 0.0);
+    sum += excess * excess;
+    for (int i = 0; i < act_dim; ++i)
+      out[a_col + i] = static_cast<float>(gp_weight * 2.0 * excess * (g[i] / norm) * inv);
+  }
+  return static_cast<float>(gp_weight * sum * inv);
+}
+
 void pog_posterior(int tasks, int n, int latent, const float* out, float* var_rows, float* mu_t,
                    float* var_t) {
   constexpr float kMinVar = 1e-7f;

@@ -66,6 +66,13 @@ float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, f
 float dual_critic(int rows, const float* c_data, const float* c_policy, const float* c_interp,
                   float gp_weight, float* grad_data, float* grad_policy, float* grad_interp);
 
+// A true gradient penalty (what BRAC's name says; algo.true_gradient_penalty):
+// gp_weight * mean_k max(||g_k|| - 1, 0)^2 with g_k = dc/da at the interpolated action, the
+// columns [a_col, a_col + act_dim) of the input gradient gx (rows x width), and
+// ||g|| = sqrt(1e-8 + sum g^2). Writes v = dL/d gx (rows x width, zero off the action columns).
+float input_gradient_penalty(int rows, int width, int a_col, int act_dim, const float* gx,
+                             float gp_weight, float* v);
+
 // ---- Offline PEARL (../shared/spec/baselines.md section 2.2) ----------------------------------
 
 // The product of the n Gaussian factors of each task, per latent d: the encoder's raw outputs

@@ -132,7 +132,7 @@ class Trainer {
     b += VNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
     b += QNet::kArenaBytes;  // the dual critic c
     b += QNet::template Tape<3 * D::kMaxRlRows>::arena_bytes(TapeMode::train);
-    b += QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
+    b += 2 * QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::train);
     b += QNet::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
     b += Policy::template Tape<D::kMaxRlRows>::arena_bytes(TapeMode::inference);
     b += Encoder::template Tape<D::kMaxEvalContext>::arena_bytes(TapeMode::inference);
@@ -141,7 +141,7 @@ class Trainer {
     constexpr std::size_t sample = std::max(D::kMaxContext, D::kMaxBatch);
     const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 7 * L + D::kMaxEvalContext * L +
                                rl * (2 * S + A + 2 + 2 * (S + L) + 4 * (S + A + L) + 12 * A + 6) +
-                               rl * (6 * (S + A + L) + (S + L) + 2 * S + 6 * A + 9) + D::kMaxTasks * L +  // BRAC
+                               rl * (7 * (S + A + L) + (S + L) + 2 * S + 6 * A + 10 + 2 * D::H) + D::kMaxTasks * L +  // BRAC
                                sample * (2 * S + A + 3);
     return b + floats * sizeof(float) + rl * A + 128 * Arena::kAlign;  // alignment slack: < 128 buffers
   }
@@ -185,6 +185,7 @@ class Trainer {
         c_tape_(arena_, "tape.dual_critic"),
         c_policy_tape_(arena_, "tape.dual_critic_policy"),
         c_data_tape_(arena_, "tape.dual_critic_data", nn::TapeMode::inference),
+        c_gp_tape_(arena_, "tape.dual_critic_gp"),
         extra_policy_tape_(arena_, "tape.extra_policy", nn::TapeMode::inference),
         eval_enc_tape_(arena_, "tape.eval_encoder", nn::TapeMode::inference),
         eval_pearl_tape_(arena_, "tape.eval_pearl_encoder", nn::TapeMode::inference),
@@ -600,6 +601,11 @@ class Trainer {
     grad_div_ = buf<float>(rl, "brac.grad_div");
     grad_cdiv_ = buf<float>(rl, "brac.grad_cdiv");
     grad_xc_ = buf<float>(rl * (S + A + L), "brac.grad_x");
+    gp_v_ = buf<float>(rl * (S + A + L), "brac.gp_v");
+    gp_rho_a_ = buf<float>(rl * D::H, "brac.gp_rho_a");
+    gp_rho_b_ = buf<float>(rl * D::H, "brac.gp_rho_b");
+    ones_ = buf<float>(rl, "brac.ones");
+    std::fill(ones_, ones_ + rl, 1.0f);
     rows_ = buf<std::uint32_t>(std::max<std::size_t>(D::kMaxContext, D::kMaxBatch), "rows");
     s_obs_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.obs");
     s_act_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * A, "s.act");
@@ -676,10 +682,19 @@ class Trainer {
     }
     const float* c = c_.forward(pool, x_c_, 3 * rows, c_tape_);
     constexpr float kGpWeight = 5.0f;  // spec 3.5
-    const float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, kGpWeight, grad_c_, grad_c_ + rows,
-                                           grad_c_ + 2 * rows);
+    const bool true_gp = cfg_.true_gradient_penalty;
+    float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, true_gp ? 0.0f : kGpWeight, grad_c_,
+                                     grad_c_ + rows, grad_c_ + 2 * rows);
     c_.zero_grad();
     c_.backward(pool, c_tape_, grad_c_, nullptr);
+    if (true_gp) {
+      // ||dc/da|| at the interpolated actions: dc/dx from a backward with dy = 1, then the
+      // penalty's weight gradient through it (MlpCore::input_gradient_backward)
+      c_.forward(pool, interp, rows, c_gp_tape_);
+      c_.backward_input(pool, c_gp_tape_, ones_, grad_xc_);
+      loss += losses::input_gradient_penalty(rows, W, S, A, grad_xc_, kGpWeight, gp_v_);
+      c_.core().input_gradient_backward(c_gp_tape_.core(), gp_v_, gp_rho_a_, gp_rho_b_);
+    }
     c_.adam_step(pool);
     return loss;
   }
@@ -838,7 +853,7 @@ class Trainer {
   typename QNet::template Tape<D::kMaxRlRows> q1_tape_, q2_tape_, q1_new_tape_, q2_new_tape_;
   typename VNet::template Tape<D::kMaxRlRows> v_tape_, v_target_tape_;
   typename QNet::template Tape<3 * D::kMaxRlRows> c_tape_;
-  typename QNet::template Tape<D::kMaxRlRows> c_policy_tape_, c_data_tape_;
+  typename QNet::template Tape<D::kMaxRlRows> c_policy_tape_, c_data_tape_, c_gp_tape_;
   typename Policy::template Tape<D::kMaxRlRows> extra_policy_tape_;
   typename Encoder::template Tape<D::kMaxEvalContext> eval_enc_tape_;
   typename PearlEncoder::template Tape<D::kMaxEvalContext> eval_pearl_tape_;
@@ -869,6 +884,7 @@ class Trainer {
   float *x_mean_ = nullptr, *x_log_std_ = nullptr, *x_eps_ = nullptr, *x_u_ = nullptr, *x_anew_ = nullptr;
   float *x_log_pi_ = nullptr, *x_z_ = nullptr;
   float *div_ = nullptr, *grad_div_ = nullptr, *grad_cdiv_ = nullptr, *grad_xc_ = nullptr;
+  float *gp_v_ = nullptr, *gp_rho_a_ = nullptr, *gp_rho_b_ = nullptr, *ones_ = nullptr;
   std::uint32_t* rows_ = nullptr;
   float *s_obs_ = nullptr, *s_act_ = nullptr, *s_rew_ = nullptr, *s_next_ = nullptr, *s_done_ = nullptr;
 };

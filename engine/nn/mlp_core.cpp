@@ -180,6 +180,57 @@ void MlpCore::backward_input(ThreadPool& pool, TapeCore& tape, const float* dy,
   backward_impl(pool, tape, dy, dx, false);
 }
 
+void MlpCore::input_gradient_backward(const TapeCore& tape, const float* v, float* rho_a,
+                                      float* rho_b) noexcept {
+  CSRO_ASSERT(tape.owner == this);
+  CSRO_ASSERT(tape.mode == TapeMode::train);
+  CSRO_ASSERT(layer_[count_ - 1].shape.out == 1);
+  const int rows = tape.rows;
+  if (rows == 0) return;
+  const kernels::KernelTable& k = kernels::active();
+  // dW_l += A^T delta_l, with A = v (l = 0) or rho_{l-1} (rows x in_l)
+  auto weight_grad = [&](int l, const float* a) {
+    const Layer& L = layer_[l];
+    kernels::GemmArgs g;
+    g.m = L.shape.in;
+    g.n = L.shape.out;
+    g.k = rows;
+    g.a = a;
+    g.a_row_stride = 1;
+    g.a_col_stride = L.shape.in;
+    g.b = tape.g[l];
+    g.ldb = L.shape.out;
+    g.c = grads_ + L.w;
+    g.ldc = L.shape.out;
+    g.accumulate = true;
+    k.gemm(g);
+  };
+  const float* in = v;
+  float* out = rho_a;
+  for (int l = 0; l < count_; ++l) {
+    weight_grad(l, in);
+    if (l == count_ - 1) break;
+    // rho_l = (in W_l) * relu'(p_l): the direction carried one layer up
+    const Layer& L = layer_[l];
+    kernels::GemmArgs g;
+    g.m = rows;
+    g.n = L.shape.out;
+    g.k = L.shape.in;
+    g.a = in;
+    g.a_row_stride = L.shape.in;
+    g.a_col_stride = 1;
+    g.b = params_ + L.w;
+    g.ldb = L.shape.out;
+    g.c = out;
+    g.ldc = L.shape.out;
+    k.gemm(g);
+    const std::size_t n = static_cast<std::size_t>(rows) * L.shape.out;
+    k.act_backward(L.shape.act, n, tape.y[l], out, out);
+    in = out;
+    out = out == rho_a ? rho_b : rho_a;
+  }
+}
+
 void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx,
                             bool weights) noexcept {
   CSRO_ASSERT(tape.owner == this);

@@ -140,6 +140,16 @@ class MlpCore {
   // The same without touching the gradients: only dx (e.g. dQ/da for the policy loss).
   void backward_input(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept;
 
+  // The weight gradient of a loss of the input gradient (a true gradient penalty): after
+  // backward_input(dy = 1) on a one-output net, tape.g[l] holds delta_l = dc/dp_l and dc/dx =
+  // delta_0 W_0^T. Given v (rows x in_0) = dL/d(dc/dx), adds dL/dW_l into the gradients:
+  //   dW_0 += v^T delta_0,  rho_0 = (v W_0) * m_0,  dW_l += rho_{l-1}^T delta_l,
+  //   rho_l = (rho_{l-1} W_l) * m_l,
+  // with m_l the ReLU masks of the hidden layers (locally constant, so the biases get nothing).
+  // Exact for ReLU hidden layers; rho_a and rho_b hold rows x (widest hidden layer) floats each.
+  // Single-threaded gemms: the result does not depend on any thread count.
+  void input_gradient_backward(const TapeCore& tape, const float* v, float* rho_a, float* rho_b) noexcept;
+
   void zero_grad() noexcept;
   // One Adam step over every parameter with the accumulated gradients; increments the step count.
   void adam_step(ThreadPool& pool) noexcept;

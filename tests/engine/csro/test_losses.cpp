@@ -171,4 +171,18 @@ TEST_SUITE("unit") {
     CHECK(gi[0] == 0.0f);                                         // |c| <= 1: no penalty
     CHECK(gi[1] == doctest::Approx(-5.0f).epsilon(1e-5));        // 5 * 2 * (2 - 1) * (-2 / 2) / rows
   }
+
+  TEST_CASE("loss fixture: true gradient penalty on the action columns of dc/dx") {
+    // g = (3, 4): ||g|| = 5, excess 4: 5 * 4^2 = 80; v = 5 * 2 * 4 * g / 5 = (24, 32)
+    const float gx[] = {9.0f, 3.0f, 4.0f, 9.0f};
+    float v[4];
+    CHECK(L::input_gradient_penalty(1, 4, 1, 2, gx, 5.0f, v) == doctest::Approx(80.0f));
+    CHECK(v[0] == 0.0f);
+    CHECK(v[1] == doctest::Approx(24.0f));
+    CHECK(v[2] == doctest::Approx(32.0f));
+    CHECK(v[3] == 0.0f);
+    const float small[] = {0.0f, 0.3f, 0.4f, 0.0f};  // ||g|| = 0.5 <= 1: nothing
+    CHECK(L::input_gradient_penalty(1, 4, 1, 2, small, 5.0f, v) == 0.0f);
+    CHECK(v[1] == 0.0f);
+  }
 }

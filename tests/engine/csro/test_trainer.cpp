@@ -236,6 +236,25 @@ TEST_SUITE("unit") {
       }
       CHECK(states[0] == states[1]);
     }
+    // the true gradient penalty path: deterministic and without heap use
+    auto cfg = tiny_config();
+    cfg.algo.use_brac = true;
+    cfg.algo.true_gradient_penalty = true;
+    std::map<std::string, std::vector<std::byte>> gp[2];
+    for (int threads = 1; threads <= 2; ++threads) {
+      csro::ThreadPool pool(threads);
+      Tiny trainer(cfg, 8);
+      for (int i = 0; i < 3; ++i) CHECK(std::isfinite(trainer.step(pool, train).dual_critic_loss));
+      csro::test::AllocationCount count;
+      trainer.step(pool, train);
+      CHECK(count.delta() == 0);
+      gp[threads - 1] = state_of(trainer);
+    }
+    CHECK(gp[0] == gp[1]);
+    // (a fresh critic's |c| and ||dc/da|| are both far below 1, so neither penalty acts yet and
+    // the two modes agree here; the penalty itself is checked by its fixture and by the finite
+    // differences of MlpCore::input_gradient_backward)
+
     // without BRAC no dual critic is saved (point-robot checkpoints keep their layout)
     CHECK(state_of(Tiny(tiny_config(), 8)).count("dual_critic.params") == 0);
   }
