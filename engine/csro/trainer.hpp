@@ -233,14 +233,14 @@ class Trainer {
       e = encoder_.forward(pool, ctx_, ctx_rows, enc_tape_);
       task_means(e, T, N, z_);
     }
-    build_rl_inputs(T, B);
+    build_rl_inputs(T, B, main_batch(), z_, x_sz_, x_next_z_, x_saz_, x_sanz_);
 
     // policy on [s, sg z]: mean, clamped log-std, reparameterised sample
     const float* pout = policy_.forward(pool, x_sz_, rl_rows, policy_tape_);
-    split_policy_output(pout, rl_rows);
+    split_policy_output(pout, rl_rows, mean_, log_std_, clamped_);
     for (int i = 0; i < rl_rows * A; ++i) eps_[i] = rng_noise_.normal();
     kernels::active().tanh_gaussian_forward(rl_rows, A, mean_, log_std_, eps_, u_, a_new_, log_pi_);
-    build_new_action_inputs(rl_rows);  // [s, a~, z]: for the dual critic now and the Q nets in 11
+    build_new_action_inputs(rl_rows, a_new_, x_sanz_);  // [s, a~, z]: for the dual critic now and the Q nets in 11
 
     // 4. critics on the data actions, V on (s, z); 7. target V on (s', z), no gradient
     const float* q1 = q1_.forward(pool, x_saz_, rl_rows, q1_tape_);
@@ -708,32 +708,12 @@ class Trainer {
       z = x_z_;
     }
     const int rows = T * B;
-    for (int t = 0; t < T; ++t)
-      for (int b = 0; b < B; ++b) {
-        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
-        std::memcpy(x_extra_sz_ + k * (S + L), x_obs_ + k * S, sizeof(float) * S);
-        std::memcpy(x_extra_sz_ + k * (S + L) + S, z + t * L, sizeof(float) * L);
-      }
+    build_rl_inputs(T, B, extra_batch(), z, x_extra_sz_, nullptr, x_extra_saz_, x_extra_sanz_);
     const float* out = policy_.forward(pool, x_extra_sz_, rows, extra_policy_tape_);
-    for (int k = 0; k < rows; ++k)
-      for (int i = 0; i < A; ++i) {
-        x_mean_[k * A + i] = out[k * 2 * A + i];
-        x_log_std_[k * A + i] = std::clamp(out[k * 2 * A + A + i], kLogStdMin, kLogStdMax);
-      }
+    split_policy_output(out, rows, x_mean_, x_log_std_, nullptr);
     for (int i = 0; i < rows * A; ++i) x_eps_[i] = rng_noise_.normal();
     kernels::active().tanh_gaussian_forward(rows, A, x_mean_, x_log_std_, x_eps_, x_u_, x_anew_, x_log_pi_);
-    constexpr int W = S + A + L;
-    for (int t = 0; t < T; ++t)
-      for (int b = 0; b < B; ++b) {
-        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
-        float* data = x_extra_saz_ + k * W;
-        std::memcpy(data, x_obs_ + k * S, sizeof(float) * S);
-        std::memcpy(data + S, x_act_ + k * A, sizeof(float) * A);
-        std::memcpy(data + S + A, z + t * L, sizeof(float) * L);
-        float* pol = x_extra_sanz_ + k * W;
-        std::memcpy(pol, data, sizeof(float) * W);
-        std::memcpy(pol + S, x_anew_ + k * A, sizeof(float) * A);
-      }
+    build_new_action_inputs(rows, x_anew_, x_extra_sanz_);
   }
 
   // L_pi += sg(alpha) * mean_k D_k: its gradient reaches a~ through c(s, a~, z) (spec 3.9)
@@ -763,42 +743,48 @@ class Trainer {
   }
 
   // [s, z], [s', z], [s, a_b, z] rows, z_t repeated over task t's B rows
-  void build_rl_inputs(int T, int B) noexcept {
+  // The nets' input rows of an RL batch, z_t (z: T x L) repeated over task t's B rows:
+  // [s, z] -> sz, [s', z] -> next_z (skipped when nullptr), [s, a_b, z] -> saz and a copy into
+  // sanz, whose action columns build_new_action_inputs fills with a~.
+  void build_rl_inputs(int T, int B, const RlBatch& from, const float* z_all, float* sz_out, float* next_z,
+                       float* saz_out, float* sanz_out) noexcept {
     for (int t = 0; t < T; ++t) {
-      const float* z = z_ + t * L;
+      const float* z = z_all + t * L;
       for (int b = 0; b < B; ++b) {
         const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
-        float* sz = x_sz_ + k * (S + L);
-        std::memcpy(sz, obs_ + k * S, sizeof(float) * S);
+        float* sz = sz_out + k * (S + L);
+        std::memcpy(sz, from.obs + k * S, sizeof(float) * S);
         std::memcpy(sz + S, z, sizeof(float) * L);
-        float* nz = x_next_z_ + k * (S + L);
-        std::memcpy(nz, next_obs_ + k * S, sizeof(float) * S);
-        std::memcpy(nz + S, z, sizeof(float) * L);
-        float* saz = x_saz_ + k * (S + A + L);
-        std::memcpy(saz, obs_ + k * S, sizeof(float) * S);
-        std::memcpy(saz + S, act_ + k * A, sizeof(float) * A);
+        if (next_z) {
+          float* nz = next_z + k * (S + L);
+          std::memcpy(nz, from.next_obs + k * S, sizeof(float) * S);
+          std::memcpy(nz + S, z, sizeof(float) * L);
+        }
+        float* saz = saz_out + k * (S + A + L);
+        std::memcpy(saz, from.obs + k * S, sizeof(float) * S);
+        std::memcpy(saz + S, from.act + k * A, sizeof(float) * A);
         std::memcpy(saz + S + A, z, sizeof(float) * L);
-        float* sanz = x_sanz_ + k * (S + A + L);
-        std::memcpy(sanz, saz, sizeof(float) * (S + A + L));  // a~ is filled in later
+        std::memcpy(sanz_out + k * (S + A + L), saz, sizeof(float) * (S + A + L));
       }
     }
   }
 
-  void build_new_action_inputs(int rows) noexcept {
+  static void build_new_action_inputs(int rows, const float* a_new, float* sanz) noexcept {
     for (int k = 0; k < rows; ++k)
-      std::memcpy(x_sanz_ + static_cast<std::ptrdiff_t>(k) * (S + A + L) + S, a_new_ + k * A,
-                  sizeof(float) * A);
+      std::memcpy(sanz + static_cast<std::ptrdiff_t>(k) * (S + A + L) + S, a_new + k * A, sizeof(float) * A);
   }
 
-  // the policy's 2A outputs -> mean (A) and log-std clamped to [-20, 0] (A)
-  void split_policy_output(const float* out, int rows) noexcept {
+  // the policy's 2A outputs -> mean (A) and log-std clamped to [-20, 0] (A); clamped (optional)
+  // marks where the clamp cut, so no gradient flows there
+  static void split_policy_output(const float* out, int rows, float* mean, float* log_std,
+                                  std::uint8_t* clamped) noexcept {
     for (int k = 0; k < rows; ++k) {
       for (int i = 0; i < A; ++i) {
-        mean_[k * A + i] = out[k * 2 * A + i];
+        mean[k * A + i] = out[k * 2 * A + i];
         const float raw = out[k * 2 * A + A + i];
         const float c = std::clamp(raw, kLogStdMin, kLogStdMax);
-        log_std_[k * A + i] = c;
-        clamped_[k * A + i] = c != raw;
+        log_std[k * A + i] = c;
+        if (clamped) clamped[k * A + i] = c != raw;
       }
     }
   }
