@@ -44,11 +44,15 @@ struct UniformSource {
   float operator()() const { return next(state); }
 };
 
+template <class... E>
+struct TypeList {};
+
 template <class E>
 concept Env = std::constructible_from<E, const TaskFamily&> &&
               requires(E env, const E& cenv, int task, const typename E::Act& act,
                        UniformSource noise) {
   { E::kName } -> std::convertible_to<std::string_view>;
+  { E::kBackend } -> std::convertible_to<std::string_view>;  // "none", "box2d", "ode", "mujoco"
   { E::kObsDim } -> std::convertible_to<int>;
   { E::kActDim } -> std::convertible_to<int>;
   { E::kMaxSteps } -> std::convertible_to<int>;

@@ -31,24 +31,21 @@ namespace {
 namespace fs = std::filesystem;
 
 // The learner sizes compiled for each environment (spec 6.1): latent, context layout and the
-// largest meta-batch T, context N and RL batch B a config may ask for.
+// largest meta-batch T, context N and RL batch B a config may ask for. Keyed by the env's name,
+// so every backend of one robot shares one learner instantiation.
+struct LearnerShape {
+  int latent;
+  bool next_obs_in_context;
+};
+constexpr LearnerShape learner_shape(std::string_view env) {
+  if (env == "hopper_rand_params") return {20, true};
+  if (env == "walker_rand_params") return {40, true};
+  return {20, false};  // point_robot, cheetah_vel, ant_goal, humanoid_dir
+}
 template <class E>
-struct LearnerDims;
-template <>
-struct LearnerDims<envs::PointRobot> {
-  using type = meta::Dims<2, 2, 20, false, 16, 1024, 256>;
-};
-template <>
-struct LearnerDims<envs::box2d::HalfCheetahVel> {
-  using type = meta::Dims<20, 6, 20, false, 16, 1024, 256>;
-};
-template <>
-struct LearnerDims<envs::box2d::HopperRandParams> {
-  using type = meta::Dims<11, 3, 20, true, 16, 1024, 256>;
-};
-template <>
-struct LearnerDims<envs::box2d::WalkerRandParams> {
-  using type = meta::Dims<17, 6, 40, true, 16, 1024, 256>;
+struct LearnerDims {
+  static constexpr LearnerShape kShape = learner_shape(E::kName);
+  using type = meta::Dims<E::kObsDim, E::kActDim, kShape.latent, kShape.next_obs_in_context, 16, 1024, 256>;
 };
 
 // A run directory belongs to one config: refuse to mix outputs of two.
@@ -155,8 +152,13 @@ fs::path run_dir_of(const Globals& globals, const config::Config& cfg, const std
 
 template <class F>
 void visit_env(const config::Config& cfg, const std::string& file, F&& f) {
-  if (!envs::visit(cfg.env.name, f))
+  if (envs::find_env(cfg.env.name) == nullptr)
     throw Error({.file = file, .key = "env.name", .expected = envs::known_env_names(), .found = cfg.env.name});
+  if (!envs::visit(cfg.env.name, cfg.env.backend, f))
+    throw Error({.file = file, .key = "env.backend",
+                 .expected = "one of " + envs::known_backends(cfg.env.name) + " for " + cfg.env.name +
+                             (CSRO_HAVE_MUJOCO ? "" : " (this build has no MuJoCo)"),
+                 .found = "\"" + cfg.env.backend + "\""});
 }
 
 // `csro collect`: only the first stage, e.g. to share one collection between algorithms.

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "envs/box2d/reset_noise.hpp"
-#include "envs/box2d/task_sampling.hpp"
+#include "envs/common/reset_noise.hpp"
+#include "envs/common/numpy_random.hpp"
 
 namespace csro::envs::box2d {
 namespace {

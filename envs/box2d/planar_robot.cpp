@@ -35,15 +35,6 @@ b2Vec2 rotate(float angle, b2Vec2 r) {
 
 }  // namespace
 
-PhysicsScale PhysicsScale::nominal() noexcept {
-  PhysicsScale s;
-  s.mass.fill(1.0f);
-  s.inertia.fill(1.0f);
-  s.damping.fill(1.0f);
-  s.friction.fill(1.0f);
-  return s;
-}
-
 struct PlanarRobot::World {
   ModelSpec model;
   int substeps, velocity_iterations, position_iterations;

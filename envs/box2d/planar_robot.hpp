@@ -21,7 +21,7 @@
 #include <memory>
 #include <span>
 
-#include "envs/box2d/planar_model.hpp"
+#include "envs/planar/planar_model.hpp"
 #include "envs/env.hpp"
 
 class b2Body;
@@ -45,15 +45,6 @@ struct RobotOptions {
   int substeps = 0;         // 0 = the model's; likewise the iteration counts
   int velocity_iterations = 0;
   int position_iterations = 0;
-};
-
-// Per-task multipliers on the nominal model (rand-params, spec 2.7); 1 everywhere = nominal.
-struct PhysicsScale {
-  std::array<float, kMaxBodies> mass;         // per body
-  std::array<float, kMaxBodies> inertia;      // per body, on I_yy about the COM
-  std::array<float, kMaxJoints> damping;      // per hinge (body i's hinge is i - 1)
-  std::array<float, kMaxBodies + 1> friction; // [0] the floor, [1 + i] body i's capsules
-  static PhysicsScale nominal() noexcept;
 };
 
 // The motor controls of an action in [-1, 1]^N (every planar robot's ctrlrange is [-1, 1]) and

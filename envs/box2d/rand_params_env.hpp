@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "envs/box2d/planar_robot.hpp"
-#include "envs/box2d/reset_noise.hpp"
-#include "envs/box2d/task_sampling.hpp"
+#include "envs/common/reset_noise.hpp"
+#include "envs/planar/rand_params.hpp"
 #include "envs/env.hpp"
 
 namespace csro::envs::box2d {

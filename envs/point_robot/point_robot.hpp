@@ -14,6 +14,7 @@ namespace csro::envs {
 class PointRobot {
  public:
   static constexpr std::string_view kName = "point_robot";
+  static constexpr std::string_view kBackend = "none";
   static constexpr int kObsDim = 2;
   static constexpr int kActDim = 2;
   static constexpr int kMaxSteps = 20;

@@ -84,9 +84,16 @@ TEST_SUITE("unit") {
     CHECK(info->max_steps == 20);
     CHECK(csro::envs::find_env("point-robot") == nullptr);
     int obs_dim = 0;
-    CHECK(csro::envs::visit("point_robot", [&]<class E>(std::type_identity<E>) { obs_dim = E::kObsDim; }));
+    CHECK(csro::envs::visit("point_robot", "none", [&]<class E>(std::type_identity<E>) { obs_dim = E::kObsDim; }));
     CHECK(obs_dim == 2);
-    CHECK_FALSE(csro::envs::visit("nope", [&]<class E>(std::type_identity<E>) {}));
+    CHECK_FALSE(csro::envs::visit("nope", "none", [&]<class E>(std::type_identity<E>) {}));
     CHECK(csro::envs::known_env_names().find("point_robot") != std::string::npos);
+    // one name, several backends: the backend picks the type, an unbuilt pair is refused
+    std::string_view backend;
+    CHECK(csro::envs::visit("cheetah_vel", "box2d", [&]<class E>(std::type_identity<E>) { backend = E::kBackend; }));
+    CHECK(backend == "box2d");
+    CHECK_FALSE(csro::envs::visit("point_robot", "box2d", [&]<class E>(std::type_identity<E>) {}));
+    CHECK(csro::envs::find_env("cheetah_vel", "none") == nullptr);
+    CHECK(csro::envs::known_backends("cheetah_vel").find("\"box2d\"") != std::string::npos);
   }
 }

@@ -1,16 +1,8 @@
-#include "envs/box2d/task_sampling.hpp"
+#include "envs/planar/rand_params.hpp"
 
 #include <cmath>
 
-namespace csro::envs::box2d {
-
-std::vector<double> linspace(double lo, double hi, int n) {
-  std::vector<double> v(static_cast<std::size_t>(n));
-  const double step = n > 1 ? (hi - lo) / (n - 1) : 0.0;
-  for (int k = 0; k < n; ++k) v[static_cast<std::size_t>(k)] = lo + k * step;
-  if (n > 1) v.back() = hi;
-  return v;
-}
+namespace csro::envs {
 
 std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks, std::uint64_t seed) {
   constexpr double kLogScaleLimit = 3.0;
@@ -50,4 +42,4 @@ void flatten_rand_params(const ModelSpec& model, const PhysicsScale& s, float* o
   for (std::size_t g = 0; g <= n; ++g) *out++ = s.friction[g];
 }
 
-}  // namespace csro::envs::box2d
+}  // namespace csro::envs

@@ -1,4 +1,4 @@
-// The task families' samplers (environments.md 1.5, 2.2, 2.7).
+// numpy's legacy RandomState, for the task families' samplers (environments.md 1.5).
 //
 // The reference draws its tasks from numpy's global legacy RandomState. NumpyRandom reproduces
 // it: MT19937 seeded as numpy's init_genrand (which is std::mt19937's seeding) and a double
@@ -11,10 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "envs/box2d/planar_model.hpp"
-#include "envs/box2d/planar_robot.hpp"
-
-namespace csro::envs::box2d {
+namespace csro::envs {
 
 class NumpyRandom {
  public:
@@ -34,17 +31,4 @@ class NumpyRandom {
 // numpy linspace(lo, hi, n) in double, the last point exactly hi.
 std::vector<double> linspace(double lo, double hi, int n);
 
-// rand_param_envs sample_tasks for a hopper/walker model: per task, one uniform(-3, 3) per
-// element of body_mass (nbody, with the world), body_inertia (nbody x 3), dof_damping (nv) and
-// geom_friction (ngeom x 3, the floor first, then one geom per body), in that order; the
-// multiplier is 1.5^u (damping 1.3^u). Only the elements a planar model feels are kept: the
-// bodies' masses, their I_yy (principal index 1), the hinges' damping and the sliding friction.
-std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks, std::uint64_t seed);
-
-// The kept multipliers flattened: mass[body], inertia[body], damping[hinge], friction[floor, body].
-constexpr int rand_param_dim(const ModelSpec& model) {
-  return 2 * model.body_count + model.joint_count() + model.body_count + 1;
-}
-void flatten_rand_params(const ModelSpec& model, const PhysicsScale& s, float* out);
-
-}  // namespace csro::envs::box2d
+}  // namespace csro::envs

@@ -7,7 +7,7 @@
 #include <array>
 #include <string_view>
 
-namespace csro::envs::box2d {
+namespace csro::envs {
 
 inline constexpr int kMaxBodies = 7;
 inline constexpr int kMaxJoints = kMaxBodies - 1;
@@ -165,4 +165,20 @@ inline constexpr ModelSpec kWalker = [] {
   return m;
 }();
 
-}  // namespace csro::envs::box2d
+// Per-task multipliers on the nominal model (rand-params, spec 2.7); 1 everywhere = nominal.
+struct PhysicsScale {
+  std::array<float, kMaxBodies> mass;         // per body
+  std::array<float, kMaxBodies> inertia;      // per body, on I_yy about the COM
+  std::array<float, kMaxJoints> damping;      // per hinge (body i's hinge is i - 1)
+  std::array<float, kMaxBodies + 1> friction; // [0] the floor, [1 + i] body i's capsules
+  static PhysicsScale nominal() noexcept {
+    PhysicsScale s;
+    s.mass.fill(1.0f);
+    s.inertia.fill(1.0f);
+    s.damping.fill(1.0f);
+    s.friction.fill(1.0f);
+    return s;
+  }
+};
+
+}  // namespace csro::envs

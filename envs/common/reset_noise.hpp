@@ -7,7 +7,7 @@
 
 #include "envs/env.hpp"
 
-namespace csro::envs::box2d {
+namespace csro::envs {
 
 // U(lo, hi) as numpy's uniform: lo + (hi - lo) * u; one uniform.
 inline float uniform_noise(const UniformSource& noise, float lo, float hi) noexcept {
@@ -20,4 +20,4 @@ inline float normal_noise(const UniformSource& noise) noexcept {
   return static_cast<float>(std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2));
 }
 
-}  // namespace csro::envs::box2d
+}  // namespace csro::envs

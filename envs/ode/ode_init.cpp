@@ -1,0 +1,19 @@
+#include "envs/ode/ode_init.hpp"
+
+#include <ode/ode.h>
+
+#include <mutex>
+
+namespace csro::envs::ode {
+
+void ensure_ode_ready() noexcept {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+  thread_local bool thread_ready = false;
+  if (!thread_ready) {
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    thread_ready = true;
+  }
+}
+
+}  // namespace csro::envs::ode
