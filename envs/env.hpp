@@ -69,6 +69,18 @@ concept Env = std::constructible_from<E, const TaskFamily&> &&
   { cenv.steps() } -> std::convertible_to<int>;
 };
 
+// A simulated robot, beyond Env: its state in MuJoCo's generalized coordinates (environments.md
+// 4.1: qpos, qvel in MuJoCo's order and signs, free-joint angular velocity in the body frame), so
+// `csro compare` can start every backend from one state and compare trajectories. set_state
+// teleports the robot mid-episode (the step count and task stay).
+template <class E>
+concept PhysicsEnv = Env<E> && requires(E env, const E& cenv, std::span<float> out, std::span<const float> in) {
+  { E::kQposDim } -> std::convertible_to<int>;
+  { E::kQvelDim } -> std::convertible_to<int>;
+  { cenv.get_state(out, out) } -> std::same_as<void>;
+  { env.set_state(in, in) } -> std::same_as<void>;
+};
+
 // rlkit NormalizedBoxEnv: [-1, 1] -> [lb, ub], then clip (in double, as numpy does).
 inline float denormalize_action(float a, float lb, float ub) {
   double x = lb + (static_cast<double>(a) + 1.0) * 0.5 * (static_cast<double>(ub) - lb);

@@ -23,6 +23,7 @@ class HalfCheetahVel {
   static constexpr int kActDim = 6;
   static constexpr int kMaxSteps = 200;
   static constexpr int kTaskParamDim = 1;  // the target velocity, m/s
+  static constexpr int kQposDim = kCheetah.dof_count(), kQvelDim = kQposDim;
   static constexpr double kCtrlCost = 0.5 * 1e-1;  // as the reference writes it
   using Obs = VecF<kObsDim>;
   using Act = VecF<kActDim>;
@@ -42,6 +43,10 @@ class HalfCheetahVel {
   StepResult<kObsDim> step(const Act& action) noexcept;
   int steps() const noexcept { return steps_; }
 
+  // PhysicsEnv: the generalized state (spec 4.1), kQposDim = kQvelDim values each
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
+
   float target_velocity() const noexcept { return velocities_[static_cast<std::size_t>(task_)]; }
   PlanarRobot& robot() noexcept { return robot_; }
   Obs observe() const noexcept;
@@ -53,6 +58,6 @@ class HalfCheetahVel {
   int steps_ = 0;
 };
 
-static_assert(Env<HalfCheetahVel>);
+static_assert(PhysicsEnv<HalfCheetahVel>);
 
 }  // namespace csro::envs::box2d

@@ -23,7 +23,7 @@ class HopperRandParams final : public RandParamsEnv<HopperSpec> {
  public:
   using RandParamsEnv::RandParamsEnv;
 };
-static_assert(Env<HopperRandParams>);
+static_assert(PhysicsEnv<HopperRandParams>);
 static_assert(HopperRandParams::kObsDim == 11 && HopperRandParams::kActDim == 3);
 
 }  // namespace csro::envs::box2d

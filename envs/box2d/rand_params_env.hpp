@@ -35,6 +35,7 @@ class RandParamsEnv {
   static constexpr int kActDim = kModel.joint_count();
   static constexpr int kMaxSteps = 200;
   static constexpr int kTaskParamDim = rand_param_dim(kModel);
+  static constexpr int kQposDim = kDofs, kQvelDim = kDofs;
   static constexpr double kAliveBonus = 1.0;
   static constexpr double kCtrlCost = 1e-3;
   static constexpr float kVelocityClip = 10.0f;
@@ -96,6 +97,10 @@ class RandParamsEnv {
     return out;
   }
   int steps() const noexcept { return steps_; }
+
+  // PhysicsEnv: the generalized state (spec 4.1), kQposDim = kQvelDim values each
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
 
   PlanarRobot& robot() noexcept { return robot_; }
   // qpos0: the torso at its absolute height, every joint at 0

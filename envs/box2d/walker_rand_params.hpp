@@ -19,7 +19,7 @@ class WalkerRandParams final : public RandParamsEnv<WalkerSpec> {
  public:
   using RandParamsEnv::RandParamsEnv;
 };
-static_assert(Env<WalkerRandParams>);
+static_assert(PhysicsEnv<WalkerRandParams>);
 static_assert(WalkerRandParams::kObsDim == 17 && WalkerRandParams::kActDim == 6);
 
 }  // namespace csro::envs::box2d
