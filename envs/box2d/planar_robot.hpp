@@ -20,9 +20,11 @@
 #include <array>
 #include <memory>
 #include <span>
+#include <string_view>
 
-#include "envs/planar/planar_model.hpp"
 #include "envs/env.hpp"
+#include "envs/planar/controls.hpp"
+#include "envs/planar/planar_model.hpp"
 
 class b2Body;
 class b2World;
@@ -47,21 +49,11 @@ struct RobotOptions {
   int position_iterations = 0;
 };
 
-// The motor controls of an action in [-1, 1]^N (every planar robot's ctrlrange is [-1, 1]) and
-// their squared norm for the control cost.
-template <int N, class Action>
-double controls_of(const Action& action, std::array<float, N>& ctrl) noexcept {
-  double sq = 0.0;
-  for (int i = 0; i < N; ++i) {
-    const float u = denormalize_action(action[i], -1.0f, 1.0f);
-    ctrl[static_cast<std::size_t>(i)] = u;
-    sq += static_cast<double>(u) * u;
-  }
-  return sq;
-}
-
 class PlanarRobot {
  public:
+  static constexpr std::string_view kBackend = "box2d";
+  using Options = RobotOptions;
+
   explicit PlanarRobot(const ModelSpec& model, const RobotOptions& options = {});
   ~PlanarRobot();
   PlanarRobot(PlanarRobot&&) noexcept;
