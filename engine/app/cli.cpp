@@ -98,6 +98,7 @@ int run(int argc, char** argv) {
   add_kernels_command(root, g, commands);
   add_run_command(root, g, commands);
   add_report_command(root, g, commands);
+  add_compare_command(root, g, commands);
 
   // extras are collected rather than rejected, so an unknown subcommand or flag gets a message
   // that names it (CLI11 alone would say "A subcommand is required")

@@ -50,5 +50,6 @@ void add_config_command(CLI::App& root, Globals& globals, std::vector<Command>& 
 void add_kernels_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
+void add_compare_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 
 }  // namespace csro::app

@@ -1,0 +1,90 @@
+// `csro compare` through the binary, on a short horizon: the report files, the behaviour-policy
+// returns from a tiny collection, and the usage errors.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "envs/registry.hpp"
+#include "tests/support/cli_run.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using csro::test::quote;
+
+const std::string kCheetahQuick = std::string(CSRO_SOURCE_DIR) + "/configs/cheetah_vel_quick.toml";
+// a tiny collection: 12 tasks (test tasks 2 6 10), 300-step behaviour agents, checkpoints 100..300
+const std::string kTiny =
+    " --set env.n_tasks=12 --set env.n_train_tasks=9 --set env.n_eval_tasks=3 --set collect.total_steps=300"
+    " --set collect.seed_steps=100 --set collect.eval_every=100 --set collect.batch_size=32"
+    " --set collect.sample_eval_episodes=1 --set 'data.train_epoch=[100, 300, 100]'"
+    " --set 'data.eval_epoch=[100, 300, 100]' --set algo.meta_batch=4 --set data.n_trj=1";
+
+// box2d and the first other backend of the cheetah in this build
+std::string backends() {
+  for (const auto& info : csro::envs::kEnvInfos)
+    if (info.name == "cheetah_vel" && info.backend != "box2d") return "box2d," + std::string(info.backend);
+  return "";
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST_SUITE("integration") {
+  TEST_CASE("compare cli: short horizon writes the report and the behaviour policies' returns") {
+    const std::string pair = backends();
+    REQUIRE(!pair.empty());  // the ODE planar cheetah is always built
+    const fs::path collection = csro::test::scratch("compare-collect");
+    const auto c = csro::test::run(csro::test::kCsroBinary + " collect " + quote(kCheetahQuick) + kTiny +
+                                   " --out " + quote(collection.string()));
+    REQUIRE_MESSAGE(c.exit_code == 0, c.output);
+    const fs::path out = csro::test::scratch("compare");
+    const auto r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + kTiny +
+                                   " --backends " + pair + " --sequences 1 --horizon 12 --episodes 1 --policy " +
+                                   quote(collection.string()) + " --out " + quote(out.string()));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    for (const char* f : {"report.md", "compare.json", "cheetah_vel_divergence_rest.png", "cheetah_vel_divergence_random.png",
+                          "cheetah_vel_divergence_random.gp"})
+      CHECK_MESSAGE(fs::exists(out / f), f);
+    const auto j = nlohmann::json::parse(read(out / "compare.json"));
+    CHECK(j["horizon"] == 12);
+    CHECK(j["tasks"] == nlohmann::json::array({2, 6, 10}));
+    CHECK(j["random"][0]["joint_rms"].size() == 12);
+    int trained = 0;
+    for (const auto& s : j["returns"]) {
+      CHECK(s["episodes"] == 3);
+      if (s["policy"] == "trained") ++trained;
+    }
+    CHECK(trained == 2);  // on both backends
+    CHECK(read(out / "report.md").find("| trained |") != std::string::npos);
+  }
+
+  TEST_CASE("compare cli: bad backends and the point robot are usage errors") {
+    const fs::path out = csro::test::scratch("compare-bad");
+    auto r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) +
+                             " --backends box2d,bullet --out " + quote(out.string()));
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--backends") != std::string::npos);
+    CHECK(r.output.find("bullet") != std::string::npos);
+    r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + " --backends box2d --out " +
+                        quote(out.string()));
+    CHECK(r.exit_code == 2);
+    r = csro::test::run(csro::test::kCsroBinary + " compare " +
+                        quote(std::string(CSRO_SOURCE_DIR) + "/configs/point_robot_quick.toml") +
+                        " --backends box2d,ode --out " + quote(out.string()));
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("env.name") != std::string::npos);
+    CHECK_FALSE(fs::exists(out / "report.md"));
+  }
+}
