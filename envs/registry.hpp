@@ -105,7 +105,9 @@ inline std::string known_backends(std::string_view name) {
   for (const auto& info : kEnvInfos)
     if (info.name == name) {
       if (!out.empty()) out += ", ";
-      out += "\"" + std::string(info.backend) + "\"";
+      out += '"';
+      out += info.backend;
+      out += '"';
     }
   return out;
 }

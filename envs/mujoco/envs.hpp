@@ -2,7 +2,12 @@
 #pragma once
 
 #include "envs/env.hpp"
+#include "envs/mujoco/ant_goal.hpp"
+#include "envs/mujoco/half_cheetah_vel.hpp"
+#include "envs/mujoco/hopper_rand_params.hpp"
+#include "envs/mujoco/humanoid_dir.hpp"
+#include "envs/mujoco/walker_rand_params.hpp"
 
 namespace csro::envs::mujoco {
-using Envs = TypeList<>;
+using Envs = TypeList<HalfCheetahVel, HopperRandParams, WalkerRandParams, AntGoal, HumanoidDir>;
 }  // namespace csro::envs::mujoco
