@@ -17,3 +17,16 @@ void ensure_ode_ready() noexcept {
 }
 
 }  // namespace csro::envs::ode
+
+namespace csro::envs::ode {
+
+WorldThreading::~WorldThreading() {
+  if (impl_ != nullptr) dThreadingFreeImplementation(impl_);
+}
+
+void WorldThreading::attach(dWorldID world) {
+  impl_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(impl_), impl_);
+}
+
+}  // namespace csro::envs::ode

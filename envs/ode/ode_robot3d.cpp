@@ -69,6 +69,7 @@ struct Robot3d::World {
   int substeps = 0;
   double h = 0.0;
 
+  WorldThreading threading;  // destroyed after the world (see ode_init.hpp)
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contact_group = nullptr;
@@ -109,6 +110,7 @@ void Robot3d::World::build() {
                                 ", hinges " + std::to_string(nh) + ", geoms " + std::to_string(ng) + ")");
 
   world = dWorldCreate();
+  threading.attach(world);
   dWorldSetGravity(world, 0.0, 0.0, -9.81);
   // joint rows (hinges) stiff; stops and contacts get their own soft ERP/CFM below
   dWorldSetERP(world, 0.2);

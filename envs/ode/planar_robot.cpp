@@ -54,6 +54,7 @@ struct PlanarRobot::World {
   double h = 0.0;
   bool fixed_root = false, contacts = true;
 
+  WorldThreading threading;  // destroyed after the world (see ode_init.hpp)
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contact_group = nullptr;
@@ -93,6 +94,7 @@ struct PlanarRobot::World {
 
 void PlanarRobot::World::build() {
   world = dWorldCreate();
+  threading.attach(world);
   dWorldSetGravity(world, 0, -9.81, 0);
   dWorldSetERP(world, kGlobalErp);
   dWorldSetCFM(world, kGlobalCfm);

@@ -1,5 +1,7 @@
-// The quick cheetah pipeline (Box2D, BRAC on) at a reduced step count through the csro binary:
-// it completes, prints the table, and gives the same bytes with 1 and 2 threads.
+// The quick locomotion pipelines (BRAC on) at a reduced step count through the csro binary: the
+// cheetah on Box2D and on ODE completes, prints the table, and gives the same bytes with 1 and 2
+// threads (2 threads collect two tasks at once: two ODE worlds stepping on two threads); the ODE
+// ant and humanoid complete.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -22,29 +24,53 @@ const std::vector<std::string> kTinyCheetah = {
     "algo.num_train_steps_per_itr=3", "algo.num_steps_per_eval=200", "algo.num_exp_traj_eval=1",
     "util.checkpoint_every=1"};
 
-std::string cheetah_command(const fs::path& out, int threads) {
+std::string tiny_command(const fs::path& out, int threads, const std::string& config = "cheetah_vel_quick",
+                         const std::string& backend = "") {
   std::string cmd = csro::test::kCsroBinary + " run " +
-                    quote(std::string(CSRO_SOURCE_DIR) + "/configs/cheetah_vel_quick.toml") + " --out " +
+                    quote(std::string(CSRO_SOURCE_DIR) + "/configs/" + config + ".toml") + " --out " +
                     quote(out.string()) + " --threads " + std::to_string(threads);
+  if (!backend.empty()) cmd += " --set env.backend=" + backend;
   for (const auto& s : kTinyCheetah) cmd += " --set " + quote(s);
   return cmd;
 }
 
+struct Box2d {
+  static constexpr const char* kName = "box2d";
+};
+struct Ode {
+  static constexpr const char* kName = "ode";
+};
+
 }  // namespace
 
 TEST_SUITE("integration") {
-  TEST_CASE("cheetah quick pipeline: completes with BRAC - same bytes on 1 and 2 threads") {
-    const fs::path a = csro::test::scratch("cheetah-a"), b = csro::test::scratch("cheetah-b");
-    const auto ra = csro::test::run(cheetah_command(a, 2));
+  TEST_CASE_TEMPLATE_DEFINE("cheetah quick pipeline: completes with BRAC - same bytes on 1 and 2 threads", Backend,
+                            cheetah_backends) {
+    const std::string backend = Backend::kName;
+    const fs::path a = csro::test::scratch("cheetah-a-" + backend), b = csro::test::scratch("cheetah-b-" + backend);
+    const auto ra = csro::test::run(tiny_command(a, 2, "cheetah_vel_quick", backend));
     INFO(ra.output);
     REQUIRE(ra.exit_code == 0);
     CHECK(ra.output.find("cheetah_vel / csro / seed 0") != std::string::npos);  // the table
     CHECK(fs::exists(a / "results.json"));
-    const auto rb = csro::test::run(cheetah_command(b, 1));
+    const auto rb = csro::test::run(tiny_command(b, 1, "cheetah_vel_quick", backend));
     INFO(rb.output);
     REQUIRE(rb.exit_code == 0);
     const auto fa = csro::test::fingerprint(a), fb = csro::test::fingerprint(b);
     CHECK(fa.size() > 10);
     CHECK(fa == fb);
+  }
+  TEST_CASE_TEMPLATE_INVOKE(cheetah_backends, Box2d, Ode);
+
+  TEST_CASE("ode 3d quick pipelines: ant-goal and humanoid-dir complete on 2 threads") {
+    for (const std::string config : {"ant_goal_quick", "humanoid_dir_quick"}) {
+      CAPTURE(config);
+      const fs::path out = csro::test::scratch(config);
+      const auto r = csro::test::run(tiny_command(out, 2, config));
+      INFO(r.output);
+      REQUIRE(r.exit_code == 0);
+      CHECK(r.output.find(" / csro / seed 0") != std::string::npos);
+      CHECK(fs::exists(out / "results.json"));
+    }
   }
 }
