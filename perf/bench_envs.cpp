@@ -1,9 +1,10 @@
-// Environment steps per second on one core, per Box2D robot, beside the raw b2World::Step rate
-// of the same world. An env step is what collection pays: denormalised random action, torques
-// every sub-step, the control period's sub-steps, observation, reward and termination, and a
-// reset when the episode ends. The raw figure times the physics alone on that world (hinge
-// torques and b2World::Step, the same actions, episodes of the env's mean length) and counts
-// b2World::Step calls, so env / (raw / substeps) is what the wrapper around Box2D costs.
+// Environment steps per second on one core, for every registered env x backend, beside the raw
+// engine step rate of the same world where the env exposes its robot (the planar robots on Box2D
+// and ODE). An env step is what collection pays: denormalised random action, torques every
+// sub-step, the control period's sub-steps, observation, reward and termination, and a reset when
+// the episode ends. The raw figure times the physics alone on that world (hinge torques and the
+// engine's step, the same actions, episodes of the env's mean length) and counts engine steps, so
+// env / (raw / substeps) is what the wrapper around the engine costs.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -12,9 +13,7 @@
 #include <vector>
 
 #include "engine/core/rng.hpp"
-#include "envs/box2d/half_cheetah_vel.hpp"
-#include "envs/box2d/hopper_rand_params.hpp"
-#include "envs/box2d/walker_rand_params.hpp"
+#include "envs/registry.hpp"
 #include "perf/bench.hpp"
 
 namespace csro::perf {
@@ -22,10 +21,19 @@ namespace {
 
 float uniform01(void* state) { return static_cast<Rng*>(state)->uniform(); }
 
+// the targets of the issues: cheetah on Box2D >= 25k, ant on ODE >= 6k env steps/s on one core
+double target_of(std::string_view name, std::string_view backend) {
+  if (name == "cheetah_vel" && backend == "box2d") return 25'000.0;
+  if (name == "ant_goal" && backend == "ode") return 6'000.0;
+  return 0.0;
+}
+
 template <class E>
-void bench_env(Context& ctx, Table& table, const std::string& robot, double target) {
+void bench_env(Context& ctx, Table& table) {
   const std::string env_key = "env_" + std::string(E::kName) + "_" + std::string(E::kBackend);
-  const std::string raw_key = "box2d_raw_" + robot;
+  const std::string raw_key = std::string(E::kBackend) + "_raw_" + std::string(E::kName);
+  const double target = target_of(E::kName, E::kBackend);
+  constexpr bool kHasRobot = requires(E& e) { e.robot().substeps(); };
   if (!selected(ctx.opt, env_key) && !selected(ctx.opt, raw_key)) return;
   std::fprintf(stderr, "  %s\n", env_key.c_str());
 
@@ -62,12 +70,13 @@ void bench_env(Context& ctx, Table& table, const std::string& robot, double targ
     ctx.figures.set(env_key + "_steps_per_s", env_rate);
   }
 
-  const int substeps = env.robot().substeps();
-  if (selected(ctx.opt, raw_key)) {
+  int substeps = 0;
+  if constexpr (kHasRobot) substeps = env.robot().substeps();
+  if constexpr (kHasRobot) if (selected(ctx.opt, raw_key)) {
     // the physics alone: PlanarRobot::step (the hinge torques and b2World::Step) on the same
     // actions, in episodes as long as the env's were on average (the hopper falls early)
     const std::int64_t length = episodes > 0 ? std::max<std::int64_t>(1, calls / episodes) : E::kMaxSteps;
-    envs::box2d::PlanarRobot& physics = env.robot();
+    auto& physics = env.robot();
     std::int64_t in_episode = 0;
     new_episode();
     const Timing t = measure(ctx.opt, [&] {
@@ -85,11 +94,11 @@ void bench_env(Context& ctx, Table& table, const std::string& robot, double targ
     ctx.figures.set(raw_key + "_substep_us", t.median_us / substeps);
   }
 
-  const double ceiling = raw_rate / substeps;  // env steps/s if stepping Box2D were all
+  const double ceiling = substeps > 0 ? raw_rate / substeps : 0.0;  // env steps/s if stepping the engine were all
   if (env_rate > 0.0 && raw_rate > 0.0) ctx.figures.set(env_key + "_of_raw_pct", 100.0 * env_rate / ceiling);
   const bool has_target = target > 0.0 && env_rate > 0.0;
   table.row({env_key, env_rate > 0.0 ? fmt_num(env_rate, 0) : "-", raw_rate > 0.0 ? fmt_num(raw_rate, 0) : "-",
-             std::to_string(substeps), raw_rate > 0.0 ? fmt_num(ceiling, 0) : "-",
+             substeps > 0 ? std::to_string(substeps) : "-", raw_rate > 0.0 ? fmt_num(ceiling, 0) : "-",
              env_rate > 0.0 && raw_rate > 0.0 ? fmt_num(100.0 * env_rate / ceiling, 1) : "-",
              has_target ? ">= " + fmt_num(target, 0) : "-", has_target ? (env_rate >= target ? "yes" : "NO") : "-"});
   if (has_target)
@@ -100,11 +109,14 @@ void bench_env(Context& ctx, Table& table, const std::string& robot, double targ
 }  // namespace
 
 void bench_envs(Context& ctx) {
-  Table table({"env", "env steps/s", "raw b2World::Step/s", "substeps", "raw / substeps", "env % of raw",
+  Table table({"env", "env steps/s", "raw engine steps/s", "substeps", "raw / substeps", "env % of raw",
                "target", "met"});
-  bench_env<envs::box2d::HalfCheetahVel>(ctx, table, "cheetah", 25'000.0);
-  bench_env<envs::box2d::HopperRandParams>(ctx, table, "hopper", 0.0);
-  bench_env<envs::box2d::WalkerRandParams>(ctx, table, "walker", 0.0);
+  [&]<class... E>(envs::TypeList<E...>) {
+    (([&] {
+       if constexpr (!std::is_same_v<E, envs::PointRobot>) bench_env<E>(ctx, table);
+     }()),
+     ...);
+  }(envs::EnvList{});
   if (!table.empty()) std::printf("%s(one core; random actions, reset when an episode ends)\n\n",
                                   (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
 }
