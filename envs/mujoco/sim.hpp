@@ -47,17 +47,4 @@ class Sim {
   std::unique_ptr<mjData, DataFree> d_;
 };
 
-// rlkit NormalizedBoxEnv per actuator into d->ctrl (the scaled action, not times gear);
-// returns sum(ctrl^2), what the rewards' control costs use.
-template <int N>
-double write_controls(mjData* d, const VecF<N>& action, float lb, float ub) noexcept {
-  double sq = 0.0;
-  for (int i = 0; i < N; ++i) {
-    const float u = denormalize_action(action[i], lb, ub);
-    d->ctrl[i] = u;
-    sq += static_cast<double>(u) * u;
-  }
-  return sq;
-}
-
 }  // namespace csro::envs::mujoco

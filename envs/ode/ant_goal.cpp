@@ -2,11 +2,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
-
-#include "envs/common/goal_tasks.hpp"
-#include "envs/common/reset_noise.hpp"
-#include "envs/ode/ode_init.hpp"
 
 namespace csro::envs::ode {
 namespace {
@@ -14,16 +9,9 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kZ = 0.75;  // torso height at qpos0; every leg is horizontal there
 
-std::array<float, AntGoal::kQposDim> qpos0() {
-  std::array<float, AntGoal::kQposDim> q{};
-  q[2] = static_cast<float>(kZ);
-  q[3] = 1.0f;
-  return q;
-}
-
 }  // namespace
 
-RobotSpec3d AntGoal::model() {
+RobotSpec3d AntRobot::spec() {
   RobotSpec3d s;
   s.ode_body_count = 9;
   s.density = 5.0;
@@ -33,7 +21,7 @@ RobotSpec3d AntGoal::model() {
   s.contact_mass = 0.25;     // about a quarter of the ant per foot
   s.substeps = 20;           // spec 7.5: 20 x 2.5 ms per 0.05 s control period
   s.substep = 0.0025;
-  s.actuator_count = kActDim;
+  s.actuator_count = AntGoal::kActDim;
   s.root_origin = {0.0, 0.0, kZ};
   s.mj_to_ode.push_back(0);
   s.geoms.push_back({true, {0.0, 0.0, kZ}, {}, 0.25, 0});  // torso sphere
@@ -79,64 +67,7 @@ RobotSpec3d AntGoal::model() {
   return s;
 }
 
-AntGoal::AntGoal(const TaskFamily& family, const Robot3dOptions& options) : robot_(model(), options) {
-  if (family.n_tasks < 1) throw std::invalid_argument("ant_goal: n_tasks must be at least 1");
-  goals_ = ant_goals(family);
-  set_task(0);
-}
-
-void AntGoal::set_task(int task) noexcept {
-  task_ = task;
-  steps_ = 0;
-  const std::array<float, kQposDim> q = qpos0();
-  const std::array<float, kQvelDim> v{};
-  robot_.set_state(q, v);
-}
-
-void AntGoal::set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
-  robot_.set_state(qpos, qvel);
-}
-
-AntGoal::Obs AntGoal::reset(UniformSource noise) noexcept {
-  ensure_ode_ready();
-  std::array<float, kQposDim> q = qpos0();
-  std::array<float, kQvelDim> v{};
-  for (float& x : q) x += uniform_noise(noise, -0.1f, 0.1f);
-  for (float& x : v) x = 0.1f * normal_noise(noise);
-  robot_.set_state(q, v);  // normalises the quaternion as MuJoCo's integrator does
-  steps_ = 0;
-  return observe();
-}
-
-AntGoal::Obs AntGoal::observe() const noexcept {
-  std::array<float, kQposDim> q{};
-  std::array<float, kQvelDim> v{};
-  robot_.get_state(q, v);
-  Obs obs;
-  for (int i = 0; i < kQposDim; ++i) obs[i] = q[static_cast<std::size_t>(i)];
-  for (int i = 0; i < kQvelDim; ++i) obs[kQposDim + i] = v[static_cast<std::size_t>(i)];
-  return obs;
-}
-
-StepResult<AntGoal::kObsDim> AntGoal::step(const Act& action) noexcept {
-  ensure_ode_ready();
-  std::array<float, kActDim> ctrl{};
-  double ctrl_sq = 0.0;
-  for (int i = 0; i < kActDim; ++i) {
-    const float u = denormalize_action(action[i], -1.0f, 1.0f);
-    ctrl[static_cast<std::size_t>(i)] = u;
-    ctrl_sq += static_cast<double>(u) * u;
-  }
-  robot_.step(ctrl);
-  ++steps_;
-  StepResult<kObsDim> out;
-  out.obs = observe();
-  const Vec3 p = robot_.root_origin();
-  const float* g = &goals_[2 * static_cast<std::size_t>(task_)];
-  // contact cost: 0.5e-3 * sum(clip(cfrc_ext)^2) with cfrc_ext = 0 (CSRO parity)
-  out.reward = static_cast<float>(-(std::abs(p.x - g[0]) + std::abs(p.y - g[1])) - kCtrlCost * ctrl_sq);
-  out.truncated = steps_ >= kMaxSteps;
-  return out;
-}
-
 }  // namespace csro::envs::ode
+
+// the ODE instance is compiled once, here
+template class csro::envs::AntGoalOn<csro::envs::ode::AntRobot>;

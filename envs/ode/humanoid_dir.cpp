@@ -2,11 +2,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
-
-#include "envs/common/goal_tasks.hpp"
-#include "envs/common/reset_noise.hpp"
-#include "envs/ode/ode_init.hpp"
 
 namespace csro::envs::ode {
 namespace {
@@ -22,7 +17,7 @@ struct JointRow {
 
 }  // namespace
 
-RobotSpec3d HumanoidDir::model() {
+RobotSpec3d HumanoidRobot::spec() {
   RobotSpec3d s;
   s.ode_body_count = 18;
   s.density = 1000.0;
@@ -32,7 +27,7 @@ RobotSpec3d HumanoidDir::model() {
   s.contact_mass = 10.0;
   s.substeps = 6;            // spec 7.5: 6 x 2.5 ms per 0.015 s control period
   s.substep = 0.0025;
-  s.actuator_count = kActDim;
+  s.actuator_count = HumanoidDir::kActDim;
   s.root_origin = {0.0, 0.0, 1.4};
   // MuJoCo bodies (0-based): torso, lwaist, pelvis, right thigh/shin/foot, left thigh/shin/foot,
   // right upper/lower arm, left upper/lower arm; ODE bodies: see the joint rows below
@@ -97,89 +92,7 @@ RobotSpec3d HumanoidDir::model() {
   return s;
 }
 
-HumanoidDir::HumanoidDir(const TaskFamily& family, const Robot3dOptions& options) : robot_(model(), options) {
-  if (family.n_tasks < 1) throw std::invalid_argument("humanoid_dir: n_tasks must be at least 1");
-  directions_ = humanoid_directions(family);
-}
-
-HumanoidDir::Obs HumanoidDir::reset(UniformSource noise) noexcept {
-  ensure_ode_ready();
-  std::array<float, kQposDim> q{};
-  std::array<float, kQvelDim> v{};
-  q[2] = 1.4f;
-  q[3] = 1.0f;
-  for (float& x : q) x += uniform_noise(noise, -0.01f, 0.01f);
-  for (float& x : v) x = uniform_noise(noise, -0.01f, 0.01f);
-  robot_.set_state(q, v);
-  ctrl_.fill(0.0f);
-  steps_ = 0;
-  return observe();
-}
-
-HumanoidDir::Obs HumanoidDir::observe() const noexcept {
-  std::array<float, kQposDim> q{};
-  std::array<float, kQvelDim> v{};
-  robot_.get_state(q, v);
-  Obs obs = Obs::Zero();
-  for (int i = 0; i < 22; ++i) obs[i] = q[static_cast<std::size_t>(i + 2)];
-  for (int i = 0; i < kQvelDim; ++i) obs[22 + i] = v[static_cast<std::size_t>(i)];
-  // cinert and cvel about c_root = the whole robot's COM (spec 4.2), MuJoCo body order; row 0
-  // (the world) stays zero
-  double croot[3];
-  robot_.mass_center(croot);
-  for (int b = 0; b < kBodies; ++b) {
-    double com[3], inertia[6], omega[3], vcom[3];
-    robot_.mj_body_kinematics(b, com, inertia, omega, vcom);
-    const double m = robot_.mj_mass(b);
-    const double d[3] = {com[0] - croot[0], com[1] - croot[1], com[2] - croot[2]};
-    const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    // parallel axes: I_c = I_com + m (|d|^2 E - d d^T)
-    const double ci[10] = {inertia[0] + m * (dd - d[0] * d[0]), inertia[1] + m * (dd - d[1] * d[1]),
-                           inertia[2] + m * (dd - d[2] * d[2]), inertia[3] - m * d[0] * d[1],
-                           inertia[4] - m * d[0] * d[2],        inertia[5] - m * d[1] * d[2],
-                           m * d[0], m * d[1], m * d[2], m};
-    for (int k = 0; k < 10; ++k) obs[45 + 10 * (b + 1) + k] = static_cast<float>(ci[k]);
-    // the body-fixed point at c_root moves with v_com + omega x (c_root - com)
-    const double r[3] = {-d[0], -d[1], -d[2]};
-    const double vc[3] = {vcom[0] + omega[1] * r[2] - omega[2] * r[1], vcom[1] + omega[2] * r[0] - omega[0] * r[2],
-                          vcom[2] + omega[0] * r[1] - omega[1] * r[0]};
-    for (int k = 0; k < 3; ++k) {
-      obs[185 + 6 * (b + 1) + k] = static_cast<float>(omega[k]);
-      obs[185 + 6 * (b + 1) + 3 + k] = static_cast<float>(vc[k]);
-    }
-  }
-  // qfrc_actuator: gear * ctrl on each hinge's dof, 0 on the free joint's six
-  const RobotSpec3d& s = robot_.spec();
-  for (std::size_t j = 0; j < s.hinges.size(); ++j)
-    obs[static_cast<int>(269 + 6 + j)] =
-        static_cast<float>(s.hinges[j].gear * ctrl_[static_cast<std::size_t>(s.hinges[j].actuator)]);
-  // [292:376] cfrc_ext: zero, as MuJoCo >= 2.0 leaves it without mj_rnePostConstraint (CSRO parity)
-  return obs;
-}
-
-StepResult<HumanoidDir::kObsDim> HumanoidDir::step(const Act& action) noexcept {
-  ensure_ode_ready();
-  double ctrl_sq = 0.0;
-  for (int i = 0; i < kActDim; ++i) {
-    const float u = denormalize_action(action[i], -kCtrlRange, kCtrlRange);
-    ctrl_[static_cast<std::size_t>(i)] = u;
-    ctrl_sq += static_cast<double>(u) * u;
-  }
-  double before[3], after[3];
-  robot_.mass_center(before);
-  robot_.step(ctrl_);
-  robot_.mass_center(after);
-  ++steps_;
-  StepResult<kObsDim> out;
-  out.obs = observe();
-  const double dir = directions_[static_cast<std::size_t>(task_)];
-  const double progress = (after[0] - before[0]) * std::cos(dir) + (after[1] - before[1]) * std::sin(dir);
-  // 0.25 / timestep as the reference writes it; impact cost min(5e-7 sum(cfrc_ext^2), 10) = 0
-  out.reward = static_cast<float>(0.25 * progress / kTimestep - 0.1 * ctrl_sq + 5.0);
-  const float z = out.obs[0];
-  out.terminated = z < 1.0f || z > 2.0f;
-  out.truncated = !out.terminated && steps_ >= kMaxSteps;
-  return out;
-}
-
 }  // namespace csro::envs::ode
+
+// the ODE instance is compiled once, here
+template class csro::envs::HumanoidDirOn<csro::envs::ode::HumanoidRobot>;

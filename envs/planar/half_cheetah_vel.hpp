@@ -7,8 +7,12 @@
 // with randomize, n_tasks draws of U(1, 3) from numpy's generator seeded with TaskFamily::seed
 // (CSRO seeds 1337 there: set env.task_seed = 1337 to get its set).
 //
-// Robot is a backend's planar robot (box2d::PlanarRobot, ode::PlanarRobot): built from a
-// ModelSpec and its Robot::Options, driven and read in MuJoCo's generalized coordinates.
+// Robot is a backend's planar robot (box2d::PlanarRobot, ode::PlanarRobot, mujoco::PlanarRobot):
+// built from a ModelSpec and its Robot::Options, driven and read in MuJoCo's generalized
+// coordinates (envs/common/task_robot.hpp: its state scalar and episode start). The torso origin
+// of obs[17:20] is the robot's torso_xpos() where it has one (MuJoCo: gym reads mjData's xpos,
+// from the last mj_step's forward pass, which lags qpos by the final integration step), else the
+// exact frame origin from qpos.
 #pragma once
 
 #include <array>
@@ -21,6 +25,7 @@
 
 #include "envs/common/numpy_random.hpp"
 #include "envs/common/reset_noise.hpp"
+#include "envs/common/task_robot.hpp"
 #include "envs/env.hpp"
 #include "envs/planar/controls.hpp"
 #include "envs/planar/planar_model.hpp"
@@ -41,6 +46,7 @@ class HalfCheetahVelOn {
   using Obs = VecF<kObsDim>;
   using Act = VecF<kActDim>;
   using Options = typename Robot::Options;
+  using State = std::array<RobotScalar<Robot>, kQposDim>;
   static_assert(kQposDim == 9 && kCheetah.joint_count() == kActDim);
 
   HalfCheetahVelOn() : HalfCheetahVelOn(TaskFamily{}) {}
@@ -67,15 +73,14 @@ class HalfCheetahVelOn {
   void set_task(int task) noexcept {
     task_ = task;
     steps_ = 0;
-    std::array<float, kQposDim> qpos{}, qvel{};
-    robot_.set_state(qpos, qvel);
+    start_episode(robot_, State{}, State{});
   }
 
   Obs reset(UniformSource noise) noexcept {
-    std::array<float, kQposDim> qpos{}, qvel{};
-    for (float& q : qpos) q = uniform_noise(noise, -0.1f, 0.1f);
-    for (float& v : qvel) v = 0.1f * normal_noise(noise);
-    robot_.set_state(qpos, qvel);
+    State qpos{}, qvel{};
+    for (auto& q : qpos) q = uniform_noise(noise, -0.1f, 0.1f);
+    for (auto& v : qvel) v = 0.1f * normal_noise(noise);
+    start_episode(robot_, qpos, qvel);
     steps_ = 0;
     return observe();
   }
@@ -83,12 +88,12 @@ class HalfCheetahVelOn {
   StepResult<kObsDim> step(const Act& action) noexcept {
     std::array<float, kActDim> ctrl{};
     const double ctrl_sq = controls_of<kActDim>(action, ctrl);
-    const float x_before = robot_.root_x();
+    const double x_before = robot_.root_x();
     robot_.step(ctrl);
     ++steps_;
     StepResult<kObsDim> out;
     out.obs = observe();
-    const double v = (static_cast<double>(out.obs[17]) - x_before) / kCheetah.control_dt();
+    const double v = (static_cast<double>(robot_.root_x()) - x_before) / kCheetah.control_dt();
     out.reward = static_cast<float>(-std::abs(v - target_velocity()) - kCtrlCost * ctrl_sq);
     out.truncated = steps_ >= kMaxSteps;
     return out;
@@ -109,10 +114,15 @@ class HalfCheetahVelOn {
     Obs obs;
     for (int i = 0; i < 8; ++i) obs[i] = qpos[static_cast<std::size_t>(i + 1)];
     for (int i = 0; i < 9; ++i) obs[8 + i] = qvel[static_cast<std::size_t>(i)];
-    // get_body_com("torso") is the frame origin: (rootx, 0, 0.7 + rootz)
-    obs[17] = qpos[0];
-    obs[18] = 0.0f;
-    obs[19] = qpos[1] + kCheetah.root_z_ref;
+    // get_body_com("torso"): the backend's readout, or the frame origin (rootx, 0, 0.7 + rootz)
+    if constexpr (requires { robot_.torso_xpos(); }) {
+      const std::array<float, 3> p = robot_.torso_xpos();
+      for (int i = 0; i < 3; ++i) obs[17 + i] = p[static_cast<std::size_t>(i)];
+    } else {
+      obs[17] = qpos[0];
+      obs[18] = 0.0f;
+      obs[19] = qpos[1] + kCheetah.root_z_ref;
+    }
     return obs;
   }
 

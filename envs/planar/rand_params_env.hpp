@@ -11,8 +11,9 @@
 // read): n_tasks parameter sets from numpy's generator seeded with TaskFamily::seed, so the
 // default 1234 gives CSRO's own sets (rand_params.hpp).
 //
-// Robot is a backend's planar robot (box2d::PlanarRobot, ode::PlanarRobot): built from a
-// ModelSpec and its Robot::Options, with set_scale for the task's multipliers.
+// Robot is a backend's planar robot (box2d::PlanarRobot, ode::PlanarRobot, mujoco::PlanarRobot):
+// built from a ModelSpec and its Robot::Options, with set_scale for the task's multipliers; the
+// state is read for the reward and the healthy test in its own scalar (envs/common/task_robot.hpp).
 #pragma once
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "envs/common/reset_noise.hpp"
+#include "envs/common/task_robot.hpp"
 #include "envs/env.hpp"
 #include "envs/planar/controls.hpp"
 #include "envs/planar/planar_model.hpp"
@@ -51,7 +53,8 @@ class RandParamsEnvOn {
   static constexpr float kResetNoise = 0.005f;
   using Obs = VecF<kObsDim>;
   using Act = VecF<kActDim>;
-  using State = std::array<float, kDofs>;
+  using Scalar = RobotScalar<Robot>;
+  using State = std::array<Scalar, kDofs>;
   using Options = typename Robot::Options;
 
   RandParamsEnvOn() : RandParamsEnvOn(TaskFamily{}) {}
@@ -76,15 +79,15 @@ class RandParamsEnvOn {
   void set_task(int task) noexcept {
     task_ = task;
     robot_.set_scale(scales_[static_cast<std::size_t>(task)]);
-    robot_.set_state(nominal(), State{});
+    start_episode(robot_, nominal(), State{});
     steps_ = 0;
   }
 
   Obs reset(UniformSource noise) noexcept {
     State qpos = nominal(), qvel{};
-    for (float& q : qpos) q += uniform_noise(noise, -kResetNoise, kResetNoise);
-    for (float& v : qvel) v = uniform_noise(noise, -kResetNoise, kResetNoise);
-    robot_.set_state(qpos, qvel);
+    for (Scalar& q : qpos) q += uniform_noise(noise, -kResetNoise, kResetNoise);
+    for (Scalar& v : qvel) v = uniform_noise(noise, -kResetNoise, kResetNoise);
+    start_episode(robot_, qpos, qvel);
     steps_ = 0;
     return observe(qpos, qvel);
   }
@@ -92,7 +95,7 @@ class RandParamsEnvOn {
   StepResult<kObsDim> step(const Act& action) noexcept {
     std::array<float, kActDim> ctrl{};
     const double ctrl_sq = controls_of<kActDim>(action, ctrl);
-    const float x_before = robot_.root_x();
+    const double x_before = robot_.root_x();
     robot_.step(ctrl);
     ++steps_;
     State qpos{}, qvel{};
@@ -116,15 +119,21 @@ class RandParamsEnvOn {
   // qpos0: the torso at its absolute height, every joint at 0
   static State nominal() noexcept {
     State q{};
-    q[1] = kModel.bodies[0].origin_z - kModel.root_z_ref;
+    q[1] = static_cast<Scalar>(kModel.bodies[0].origin_z - kModel.root_z_ref);
     return q;
   }
   static Obs observe(const State& qpos, const State& qvel) noexcept {
+    constexpr auto clip = static_cast<Scalar>(kVelocityClip);
     Obs obs;
-    for (int i = 1; i < kDofs; ++i) obs[i - 1] = qpos[static_cast<std::size_t>(i)];
+    for (int i = 1; i < kDofs; ++i) obs[i - 1] = static_cast<float>(qpos[static_cast<std::size_t>(i)]);
     for (int i = 0; i < kDofs; ++i)
-      obs[kDofs - 1 + i] = std::clamp(qvel[static_cast<std::size_t>(i)], -kVelocityClip, kVelocityClip);
+      obs[kDofs - 1 + i] = static_cast<float>(std::clamp(qvel[static_cast<std::size_t>(i)], -clip, clip));
     return obs;
+  }
+  Obs observe() const noexcept {
+    State qpos{}, qvel{};
+    robot_.get_state(qpos, qvel);
+    return observe(qpos, qvel);
   }
 
  private:
