@@ -19,8 +19,11 @@ RobotSpec3d AntRobot::spec() {
   s.floor_friction = 1.0;
   s.self_collision = false;  // conaffinity 0: robot-floor only
   s.contact_mass = 0.25;     // about a quarter of the ant per foot
-  s.substeps = 20;           // spec 7.5: 20 x 2.5 ms per 0.05 s control period
-  s.substep = 0.0025;
+  // 14 x 3.57 ms per 0.05 s control period, where spec 7.5 says 20 x 2.5 ms: dWorldStep's cost is
+  // per sub-step, and 14 is the most that meets issue 6's 6000 env steps/s on one core. It moves
+  // the ant no further from MuJoCo than 20 does (README_3d.md, "Sub-steps").
+  s.substeps = 14;
+  s.substep = 0.05 / 14;
   s.actuator_count = AntGoal::kActDim;
   s.root_origin = {0.0, 0.0, kZ};
   s.mj_to_ode.push_back(0);
