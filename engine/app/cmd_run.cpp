@@ -75,6 +75,23 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
     for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(dir / sub);
 }
 
+// The final table of a run, from its results.json (the one place a finished run is described).
+void print_results_table(const nlohmann::json& r, const fs::path& results_file, int num_evals) {
+  std::printf("\n%s / %s / seed %lld  (test tasks, last iteration, mean of %d runs each)\n",
+              r.at("env").get<std::string>().c_str(), r.at("algo").get<std::string>().c_str(),
+              r.at("seed").get<long long>(), num_evals);
+  std::printf("%6s %12s %12s %12s\n", "task", "np_online", "offline", "prior");
+  for (const auto& t : r.at("per_task"))
+    std::printf("%6d %12.3f %12.3f %12.3f\n", t.at("task").get<int>(), t.at("np_online").get<double>(),
+                t.at("offline").get<double>(), t.at("prior").get<double>());
+  const auto& mean = r.at("test_return");
+  std::printf("%6s %12.3f %12.3f %12.3f\n", "mean", mean.at("np_online").get<double>(),
+              mean.at("offline").get<double>(), mean.at("prior").get<double>());
+  const auto& stage = r.at("stage_seconds");
+  std::printf("wall %.1f s (collect %.1f s, train+eval %.1f s); results in %s\n", r.at("wall_seconds").get<double>(),
+              stage.at("collect").get<double>(), stage.at("train_eval").get<double>(), results_file.string().c_str());
+}
+
 // interactive: progress bars and the final table (off for the parallel jobs of a sweep).
 template <class E>
 int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, bool interactive = true) {
@@ -82,6 +99,19 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
   ThreadPool pool(cfg.util.threads);
   meta::Trainer<D>::check_config(cfg, file);  // before any long work
   claim_run_dir(cfg, dir);
+
+  // results.json is written last, so its presence means this run (claim_run_dir checked the
+  // config) finished: report it as it is. Re-running would only rewrite its wall times with
+  // those of this no-op invocation.
+  const fs::path results_file = dir / "results.json";
+  if (fs::exists(results_file)) {
+    std::fprintf(stderr, "csro: run %s in %s finished before; nothing to do\n", file.c_str(), dir.string().c_str());
+    if (interactive) {
+      std::ifstream in(results_file);
+      print_results_table(nlohmann::json::parse(in), results_file, cfg.algo.num_evals);
+    }
+    return 0;
+  }
 
   std::fprintf(stderr, "csro: run %s (%s, %s, seed %lld) in %s\n", file.c_str(), std::string(E::kName).c_str(),
                cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed), dir.string().c_str());
@@ -125,19 +155,8 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
       {"stage_seconds",
        {{"collect", std::chrono::duration<double>(t1 - t0).count()},
         {"train_eval", std::chrono::duration<double>(t2 - t1).count()}}}};
-  write_file_atomic(dir / "results.json", results.dump(2) + "\n");
-  if (!interactive) return 0;
-
-  std::printf("\n%s / %s / seed %lld  (test tasks, last iteration, mean of %d runs each)\n",
-              std::string(E::kName).c_str(), cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed),
-              cfg.algo.num_evals);
-  std::printf("%6s %12s %12s %12s\n", "task", "np_online", "offline", "prior");
-  for (const auto& ts : last.per_task)
-    std::printf("%6d %12.3f %12.3f %12.3f\n", ts.task, ts.by_protocol[2], ts.by_protocol[1], ts.by_protocol[0]);
-  std::printf("%6s %12.3f %12.3f %12.3f\n", "mean", last.mean[2], last.mean[1], last.mean[0]);
-  std::printf("wall %.1f s (collect %.1f s, train+eval %.1f s); results in %s\n", wall,
-              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
-              (dir / "results.json").string().c_str());
+  write_file_atomic(results_file, results.dump(2) + "\n");
+  if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
   return 0;
 }
 

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -82,10 +83,20 @@ TEST_SUITE("integration") {
     CHECK(fa.size() > 12);
     CHECK(fa == fb);
 
-    // re-running a finished directory does nothing new and changes nothing
+    // re-running a finished directory does nothing new and changes nothing, results.json (with
+    // the first run's wall times) included, and still prints the table
+    auto read = [](const fs::path& f) {
+      std::ifstream in(f, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string results_before = read(a / "results.json");
     const Outcome again = run(command(a, 2, {}));
+    INFO(again.output);
     REQUIRE(again.exit_code == 0);
     CHECK(fingerprint(a) == fa);
+    CHECK(read(a / "results.json") == results_before);
+    CHECK(again.output.find("finished before") != std::string::npos);
+    CHECK(again.output.find("np_online") != std::string::npos);
   }
 
   TEST_CASE("point robot run: killed at any moment and resumed gives the same bytes") {
