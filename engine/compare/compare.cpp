@@ -19,7 +19,8 @@ float draw_uniform(void* state) { return static_cast<Rng*>(state)->uniform(); }
 // symmetric resets of spec 2), so the pose is qpos0; the velocities are zeroed after it
 float half(void*) { return 0.5f; }
 
-bool free_root(std::span<const float> qpos, std::span<const float> qvel) { return qpos.size() == qvel.size() + 1; }
+// a free root joint has a quaternion (4 qpos) for its 3 angular velocities; a planar root has none
+bool free_root(std::size_t qpos_dim, std::size_t qvel_dim) { return qpos_dim == qvel_dim + 1; }
 int root_qpos(bool free) { return free ? 7 : 3; }
 
 struct Accum {
@@ -44,21 +45,22 @@ struct States {
   std::vector<std::vector<float>> qpos, qvel;
 };
 
-// One open-loop sequence: every sim starts from sims[0]'s state; returns per step the states.
-// actions(t, a) fills the action of step t.
+// One open-loop sequence: every sim starts from sims[0]'s state, its reset drawn from reset_rng,
+// or with none the rest state (qpos0, zero velocity); returns per step the states. actions(t, a)
+// fills the action of step t.
 template <class ActionFn>
-std::vector<States> rollout(std::vector<std::unique_ptr<Sim>>& sims, int task, int horizon, bool rest,
-                            Rng& reset_rng, ActionFn&& actions) {
+std::vector<States> rollout(std::vector<std::unique_ptr<Sim>>& sims, int task, int horizon, Rng* reset_rng,
+                            ActionFn&& actions) {
   const std::size_t n = sims.size();
   Sim& ref = *sims[0];
   std::vector<float> qpos(static_cast<std::size_t>(ref.qpos_dim())), qvel(static_cast<std::size_t>(ref.qvel_dim()));
   for (auto& s : sims) s->set_task(task);
-  if (rest) {
+  if (reset_rng == nullptr) {
     ref.reset(envs::UniformSource{nullptr, half});
     ref.get_state(qpos, qvel);
     std::fill(qvel.begin(), qvel.end(), 0.0f);
   } else {
-    ref.reset(envs::UniformSource{&reset_rng, draw_uniform});
+    ref.reset(envs::UniformSource{reset_rng, draw_uniform});
     ref.get_state(qpos, qvel);
   }
   for (auto& s : sims) {
@@ -100,7 +102,7 @@ double episode_return(Sim& sim, int task, Rng& reset_rng, const std::function<vo
 
 StateDistance state_distance(std::span<const float> qpos_a, std::span<const float> qvel_a,
                              std::span<const float> qpos_b, std::span<const float> qvel_b) {
-  const bool free = free_root(qpos_a, qvel_a);
+  const bool free = free_root(qpos_a.size(), qvel_a.size());
   const auto rq = static_cast<std::size_t>(root_qpos(free));
   StateDistance d{};
   double sq = 0.0;
@@ -138,7 +140,7 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
   r.sequences = opt.sequences;
   r.tasks = opt.tasks;
   const std::size_t n = sims.size();
-  const bool free = sims[0]->qpos_dim() == sims[0]->qvel_dim() + 1;
+  const bool free = free_root(static_cast<std::size_t>(sims[0]->qpos_dim()), static_cast<std::size_t>(sims[0]->qvel_dim()));
   const int height_index = free ? 2 : 1;  // torso z (free joint) or rootz (planar)
 
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
@@ -158,9 +160,8 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
   // (a) the reference trace: qpos0, zero velocity, zero action, on the first test task
   const int rest_task = opt.tasks.empty() ? 0 : opt.tasks.front();
   {
-    Rng unused(opt.seed, "compare.rest", 0);
     const std::vector<States> states =
-        rollout(sims, rest_task, horizon, true, unused, [](int, std::span<float> a) { std::fill(a.begin(), a.end(), 0.0f); });
+        rollout(sims, rest_task, horizon, nullptr, [](int, std::span<float> a) { std::fill(a.begin(), a.end(), 0.0f); });
     std::vector<Accum> acc(pairs.size(), Accum(horizon));
     distances(states, acc);
     for (std::size_t p = 0; p < pairs.size(); ++p)
@@ -177,7 +178,7 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
       const int task = opt.tasks.empty() ? 0 : opt.tasks[static_cast<std::size_t>(s) % opt.tasks.size()];
       Rng reset_rng(opt.seed, "compare.open_loop_reset", static_cast<std::uint64_t>(s));
       Rng action_rng(opt.seed, "compare.open_loop_actions", static_cast<std::uint64_t>(s));
-      const std::vector<States> states = rollout(sims, task, horizon, false, reset_rng, [&](int, std::span<float> a) {
+      const std::vector<States> states = rollout(sims, task, horizon, &reset_rng, [&](int, std::span<float> a) {
         for (float& x : a) x = action_rng.uniform(-1.0f, 1.0f);
       });
       distances(states, acc);
