@@ -3,16 +3,19 @@
 // compare.json (every curve and figure), report.md with the tables, and the figures (.gp, .dat,
 // .png; gnuplot). With --policy COLLECTION_DIR the returns include the collection's behaviour
 // agents (their last checkpoint per test task, acting deterministically): trained on the
-// config's own env.backend, run unchanged on every backend.
+// config's own env.backend, run unchanged on every backend. With --meta-run RUN_DIR, a finished
+// csro run is meta-tested on every backend too (the transfer gap; engine/app/meta_test.hpp).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "engine/app/commands.hpp"
+#include "engine/app/meta_test.hpp"
 #include "engine/collect/collect.hpp"
 #include "engine/compare/compare.hpp"
 #include "engine/core/atomic_file.hpp"
@@ -27,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareArgs {
-  std::string file, backends = "box2d,ode,mujoco", policy;
+  std::string file, backends = "box2d,ode,mujoco", policy, meta_run;
   int sequences = 4, horizon = 0, episodes = 5;
 };
 
@@ -133,13 +136,25 @@ int run_compare(const Globals& globals, const CompareArgs& args) {
   std::fprintf(stderr, "csro: compare %s on %s: %d random sequences, %zu test tasks x %d episodes%s\n",
                cfg.env.name.c_str(), args.backends.c_str(), opt.sequences, opt.tasks.size(), opt.episodes,
                trained ? ", with the behaviour policies" : "");
-  const compare::Result result = compare::run(cfg.env.name, sims, opt, trained ? &trained : nullptr);
+  std::optional<compare::Transfer> transfer;  // first: a bad run directory fails before the rest
+  if (!args.meta_run.empty()) {
+    std::fprintf(stderr, "csro: meta-testing %s on %s\n", args.meta_run.c_str(), args.backends.c_str());
+    transfer = meta_test_on_backends(args.meta_run, cfg.env.name, backends, cfg.util.threads);
+  }
+  compare::Result result = compare::run(cfg.env.name, sims, opt, trained ? &trained : nullptr);
+  result.transfer = std::move(transfer);
 
   report::render_report(compare::to_report(result), dir, gnuplot);
   write_file_atomic(dir / "compare.json", compare::to_json(result).dump(1) + "\n");
-  std::printf("%-8s %-8s %12s %12s\n", "backend", "policy", "mean", "std");
+  if (!result.returns.empty()) std::printf("%-8s %-8s %12s %12s\n", "backend", "policy", "mean", "std");
   for (const compare::ReturnStats& s : result.returns)
     std::printf("%-8s %-8s %12.2f %12.2f\n", s.backend.c_str(), s.policy.c_str(), s.mean, s.std);
+  if (result.transfer) {
+    std::printf("%-8s %12s %12s %12s  (%s, meta-trained on %s)\n", "backend", "np_online", "offline", "prior",
+                result.transfer->algo.c_str(), result.transfer->trained_on.c_str());
+    for (const compare::TransferStats& s : result.transfer->per_backend)
+      std::printf("%-8s %12.2f %12.2f %12.2f\n", s.backend.c_str(), s.np_online, s.offline, s.prior);
+  }
   for (const compare::Divergence& d : result.random)
     std::printf("%s vs %s after %d random-action steps: joints %.4g rad RMS, root %.4g m\n", d.a.c_str(), d.b.c_str(),
                 result.horizon, d.joint_rms.back(), d.root_pos.back());
@@ -163,6 +178,8 @@ void add_compare_command(CLI::App& root, Globals& globals, std::vector<Command>&
   cmd->add_option("--episodes", args->episodes, "episodes per test task for the returns (default 5)")
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--policy", args->policy, "a collection directory of this config: adds its behaviour agents' returns");
+  cmd->add_option("--meta-run", args->meta_run,
+                  "a finished csro run of this robot (its directory): meta-tests it on every backend (the transfer gap)");
   out.push_back({cmd, [&globals, args]() -> int { return run_compare(globals, *args); }});
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/app/commands.hpp"
+#include "engine/app/learner_dims.hpp"
 #include "engine/collect/collect.hpp"
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
@@ -29,24 +30,6 @@ namespace csro::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The learner sizes compiled for each environment (spec 6.1): latent, context layout and the
-// largest meta-batch T, context N and RL batch B a config may ask for. Keyed by the env's name,
-// so every backend of one robot shares one learner instantiation.
-struct LearnerShape {
-  int latent;
-  bool next_obs_in_context;
-};
-constexpr LearnerShape learner_shape(std::string_view env) {
-  if (env == "hopper_rand_params") return {20, true};
-  if (env == "walker_rand_params") return {40, true};
-  return {20, false};  // point_robot, cheetah_vel, ant_goal, humanoid_dir
-}
-template <class E>
-struct LearnerDims {
-  static constexpr LearnerShape kShape = learner_shape(E::kName);
-  using type = meta::Dims<E::kObsDim, E::kActDim, kShape.latent, kShape.next_obs_in_context, 16, 1024, 256>;
-};
 
 // A run directory belongs to one config: refuse to mix outputs of two.
 void claim_run_dir(const config::Config& cfg, const fs::path& dir) {

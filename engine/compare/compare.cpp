@@ -217,6 +217,7 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
     r.returns.push_back(std::move(st));
   };
   for (auto& sim : sims) {
+    if (opt.episodes == 0) break;  // --episodes 0: no returns, rather than rows of zeros
     measure(*sim, "random", [](int, Rng& rng) -> Policy {
       return [&rng](std::span<const float>, std::span<float> a) {
         for (float& x : a) x = rng.uniform(-1.0f, 1.0f);
@@ -226,6 +227,12 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
       measure(*sim, "trained", [&](int task, Rng&) -> Policy { return (*trained)(task); });
   }
   return r;
+}
+
+const TransferStats& Transfer::source() const {
+  for (const TransferStats& s : per_backend)
+    if (s.backend == trained_on) return s;
+  return per_backend.front();  // not reached: the run's backend is always measured
 }
 
 nlohmann::json to_json(const Result& r) {
@@ -242,9 +249,19 @@ nlohmann::json to_json(const Result& r) {
                    {"episodes", s.episodes}, {"per_task", s.per_task}});
   nlohmann::json heights = nlohmann::json::object();
   for (std::size_t k = 0; k < r.backends.size(); ++k) heights[r.backends[k]] = r.rest_height[k];
-  return {{"env", r.env},       {"backends", r.backends}, {"horizon", r.horizon},
-          {"sequences", r.sequences}, {"tasks", r.tasks}, {"rest", div(r.rest)},
-          {"random", div(r.random)}, {"rest_height", heights}, {"returns", ret}};
+  nlohmann::json out = {{"env", r.env},       {"backends", r.backends}, {"horizon", r.horizon},
+                        {"sequences", r.sequences}, {"tasks", r.tasks}, {"rest", div(r.rest)},
+                        {"random", div(r.random)}, {"rest_height", heights}, {"returns", ret}};
+  if (r.transfer) {
+    const Transfer& t = *r.transfer;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const TransferStats& s : t.per_backend)
+      rows.push_back({{"backend", s.backend}, {"np_online", s.np_online}, {"offline", s.offline}, {"prior", s.prior},
+                      {"np_online_per_task", s.np_online_per_task}});
+    out["transfer"] = {{"run_dir", t.run_dir}, {"algo", t.algo}, {"seed", t.seed}, {"trained_on", t.trained_on},
+                       {"tasks", t.tasks}, {"per_backend", rows}};
+  }
+  return out;
 }
 
 report::ReportFiles to_report(const Result& r) {
@@ -336,12 +353,26 @@ report::ReportFiles to_report(const Result& r) {
     files.figures.push_back(divergence_figure(r.random, "random", "divergence under random actions"));
     md += fmt::format("\n![]({}.png)\n\n", files.figures.back().stem);
   }
-  md += fmt::format("## Returns on the test tasks ({} tasks)\n\n| backend | policy | episodes | mean | std |\n|---|---|---:|---:|---:|\n",
-                    r.tasks.size());
-  for (const ReturnStats& s : r.returns)
-    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} |\n", s.backend, s.policy, s.episodes, s.mean, s.std);
-  md += "\nThe same reset noise and the same random actions on every backend; the trained policy (when given) is "
-        "the last behaviour checkpoint of each test task, acting deterministically.\n";
+  if (!r.returns.empty()) {
+    md += fmt::format("## Returns on the test tasks ({} tasks)\n\n| backend | policy | episodes | mean | std |\n|---|---|---:|---:|---:|\n",
+                      r.tasks.size());
+    for (const ReturnStats& s : r.returns)
+      md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} |\n", s.backend, s.policy, s.episodes, s.mean, s.std);
+    md += "\nThe same reset noise and the same random actions on every backend; the trained policy (when given) is "
+          "the last behaviour checkpoint of each test task, acting deterministically.\n";
+  }
+  if (r.transfer) {
+    const Transfer& t = *r.transfer;
+    const TransferStats& src = t.source();
+    md += fmt::format("\n## Transfer gap: a meta-trained run on every backend\n\n`{}` ({}, seed {}), meta-trained on {}, "
+                      "meta-tested on each backend with its own evaluation seeds ({} test tasks; the datasets, and so the "
+                      "offline protocol's context, are {}'s). On {} this is the run's own final evaluation (results.json).\n\n"
+                      "| backend | np_online | offline | prior | np_online - {} |\n|---|---:|---:|---:|---:|\n",
+                      t.run_dir, t.algo, t.seed, t.trained_on, t.tasks.size(), t.trained_on, t.trained_on, t.trained_on);
+    for (const TransferStats& s : t.per_backend)
+      md += fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", s.backend, s.np_online, s.offline, s.prior,
+                        s.np_online - src.np_online);
+  }
   return files;
 }
 

@@ -10,6 +10,9 @@
 //   (b) returns on each backend: a uniform random policy and, when given, a fixed trained policy
 //       (the behaviour agents of a collection), on the config's test tasks, with the same reset
 //       noise and the same random actions on every backend.
+//   (c) the transfer gap, when given a finished `csro run`: its meta-trained encoder and policy
+//       meta-tested (the three protocols, the run's own evaluation seeds) on every backend; on the
+//       backend it was trained on this reproduces the run's results.json.
 //
 // The backends sit behind a virtual interface (Sim): speed does not matter here, and one
 // comparison then needs one instantiation per env type, not one per pair.
@@ -18,6 +21,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -106,6 +110,21 @@ struct ReturnStats {
   int episodes = 0;
 };
 
+// (c): one backend's meta-test of the run, mean over the test tasks per protocol.
+struct TransferStats {
+  std::string backend;
+  double np_online = 0.0, offline = 0.0, prior = 0.0;
+  std::vector<double> np_online_per_task;  // in the order of Transfer::tasks
+};
+
+struct Transfer {
+  std::string run_dir, algo, trained_on;  // trained_on: the run's env.backend
+  std::int64_t seed = 0;
+  std::vector<int> tasks;                 // the run's test tasks
+  std::vector<TransferStats> per_backend;  // in the order of Result::backends
+  const TransferStats& source() const;     // the row of trained_on
+};
+
 struct Result {
   std::string env;
   std::vector<std::string> backends;
@@ -115,6 +134,7 @@ struct Result {
   std::vector<std::vector<double>> rest_height;  // per backend: root height after each step
   std::vector<ReturnStats> returns;
   std::vector<int> tasks;
+  std::optional<Transfer> transfer;
 };
 
 // sims: one per backend, all of the same env (same sizes), in the order the user gave.

@@ -198,11 +198,34 @@ class MetaRun {
   const TaskSplit& split() const { return split_; }
   Trainer& trainer() { return *trainer_; }
 
-  // The three protocols on every test task, cfg.algo.num_evals runs each.
+  // The learner of a finished run (checkpoints/latest.ckpt holding every iteration), for
+  // meta-testing it elsewhere (csro compare --meta-run); training is not resumed.
+  void load_trained() {
+    const fs::path ckpt = dir_ / "checkpoints" / "latest.ckpt";
+    if (!fs::exists(ckpt))
+      throw Error({.file = ckpt.string(), .expected = "the last checkpoint of a finished csro run", .found = "no such file"});
+    trainer_ = std::make_unique<Trainer>(cfg_, static_cast<std::uint64_t>(cfg_.util.seed));
+    const Checkpoint c = Checkpoint::read(ckpt, hash_);
+    c.require({"meta"});
+    auto meta = c.reader("meta");
+    const auto done = meta.template get<std::int64_t>();
+    meta.finish();
+    if (done != cfg_.algo.num_iterations)
+      throw Error({.file = ckpt.string(), .key = "algo.num_iterations",
+                   .expected = fmt::format("all {} iterations trained", cfg_.algo.num_iterations),
+                   .found = fmt::format("{} (finish the run with csro run first)", done)});
+    trainer_->load_state([&](const std::string& name) { return c.section(name); }, ckpt.string());
+  }
+
+  // The three protocols on every test task, cfg.algo.num_evals runs each. Env is the robot the
+  // learner acts on: E itself, or the same robot on another physics backend (same sizes), which
+  // then gets the same evaluation seeds.
+  template <class Env = E>
   EvalSummary evaluate(int iteration) {
+    static_assert(Env::kName == E::kName, "the learner's robot, on any backend");
     EvalSummary out;
-    E env(collect::task_family(cfg_.env));  // the same task family the datasets were collected on
-    eval::Evaluator<E, Trainer> ev(*trainer_, pool_, D::kNextObs);
+    Env env(collect::task_family(cfg_.env));  // the same task family the datasets were collected on
+    eval::Evaluator<Env, Trainer> ev(*trainer_, pool_, D::kNextObs);
     const int tr = cfg_.algo.np_random_steps;
     const eval::Schedule sched{cfg_.algo.num_steps_per_eval, cfg_.algo.num_exp_traj_eval, tr};
     // the final evaluation keeps what np_online saw, for the context/trajectory plots
@@ -254,7 +277,8 @@ class MetaRun {
     return j.dump() + "\n";
   }
 
-  static std::string trajectory_line(const E& env, int task, int random_steps, const eval::RunResult& r,
+  template <class Env>
+  static std::string trajectory_line(const Env& env, int task, int random_steps, const eval::RunResult& r,
                                      const eval::Trace& seen) {
     auto rows = [](const std::vector<float>& flat) {
       nlohmann::json out = nlohmann::json::array();

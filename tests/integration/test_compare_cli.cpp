@@ -2,6 +2,7 @@
 // returns from a tiny collection, and the usage errors.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -24,6 +25,11 @@ const std::string kTiny =
     " --set collect.seed_steps=100 --set collect.eval_every=100 --set collect.batch_size=32"
     " --set collect.sample_eval_episodes=1 --set 'data.train_epoch=[100, 300, 100]'"
     " --set 'data.eval_epoch=[100, 300, 100]' --set algo.meta_batch=4 --set data.n_trj=1";
+
+// and a tiny meta-training on it: 2 iterations of 3 steps, one 200-step evaluation episode
+const std::string kTinyTraining =
+    " --set algo.embedding_batch_size=32 --set algo.batch_size=16 --set algo.num_iterations=2"
+    " --set algo.num_train_steps_per_itr=3 --set algo.num_steps_per_eval=200 --set algo.num_exp_traj_eval=1";
 
 // box2d and the first other backend of the cheetah in this build
 std::string backends() {
@@ -68,6 +74,50 @@ TEST_SUITE("integration") {
     }
     CHECK(trained == 2);  // on both backends
     CHECK(read(out / "report.md").find("| trained |") != std::string::npos);
+  }
+
+  TEST_CASE("compare cli: --meta-run meta-tests a finished run on every backend, reproducing its own results") {
+    const std::string pair = backends();
+    REQUIRE(!pair.empty());
+    const std::string other = pair.substr(pair.find(',') + 1);
+    const fs::path run_dir = csro::test::scratch("compare-metarun");
+    const auto trained = csro::test::run(csro::test::kCsroBinary + " run " + quote(kCheetahQuick) + kTiny + kTinyTraining +
+                                         " --threads 2 --out " + quote(run_dir.string()));
+    REQUIRE_MESSAGE(trained.exit_code == 0, trained.output);
+    const fs::path out = csro::test::scratch("compare-transfer");
+    // one thread here against the run's two: the evaluation does not depend on it
+    const auto r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + kTiny + " --backends " +
+                                   pair + " --sequences 0 --horizon 4 --episodes 0 --threads 1 --meta-run " +
+                                   quote(run_dir.string()) + " --out " + quote(out.string()));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const auto j = nlohmann::json::parse(read(out / "compare.json"));
+    const auto results = nlohmann::json::parse(read(run_dir / "results.json"));
+    const auto& t = j["transfer"];
+    CHECK(t["trained_on"] == "box2d");
+    CHECK(t["algo"] == "csro");
+    CHECK(t["tasks"] == nlohmann::json::array({2, 6, 10}));
+    REQUIRE(t["per_backend"].size() == 2);
+    const auto& own = t["per_backend"][0];
+    CHECK(own["backend"] == "box2d");
+    for (const char* p : {"np_online", "offline", "prior"}) {
+      CAPTURE(p);
+      CHECK(own[p].get<double>() == results["test_return"][p].get<double>());  // bit for bit
+    }
+    const auto& moved = t["per_backend"][1];
+    CHECK(moved["backend"] == other);
+    CHECK(moved["np_online_per_task"].size() == 3);
+    CHECK(std::isfinite(moved["np_online"].get<double>()));
+    CHECK(j["returns"].empty());  // --episodes 0
+    CHECK(read(out / "report.md").find("## Transfer gap") != std::string::npos);
+
+    // a directory that holds no run: one error naming the file it looked for, and no report
+    const fs::path bad_out = csro::test::scratch("compare-transfer-bad");
+    const auto bad = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + kTiny + " --backends " +
+                                     pair + " --sequences 0 --horizon 4 --episodes 0 --meta-run " +
+                                     quote((run_dir / "nothing").string()) + " --out " + quote(bad_out.string()));
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("config.toml") != std::string::npos);
+    CHECK(!fs::exists(bad_out / "report.md"));
   }
 
   TEST_CASE("compare cli: bad backends and the point robot are usage errors") {
