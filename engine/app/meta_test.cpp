@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <type_traits>
 
-#include <fmt/format.h>
-
 #include "engine/app/learner_dims.hpp"
 #include "engine/config/config.hpp"
 #include "engine/core/error.hpp"

@@ -216,16 +216,16 @@ Result run(const std::string& env, std::vector<std::unique_ptr<Sim>>& sims, cons
     }
     r.returns.push_back(std::move(st));
   };
-  for (auto& sim : sims) {
-    if (opt.episodes == 0) break;  // --episodes 0: no returns, rather than rows of zeros
-    measure(*sim, "random", [](int, Rng& rng) -> Policy {
-      return [&rng](std::span<const float>, std::span<float> a) {
-        for (float& x : a) x = rng.uniform(-1.0f, 1.0f);
-      };
-    });
-    if (trained != nullptr)
-      measure(*sim, "trained", [&](int task, Rng&) -> Policy { return (*trained)(task); });
-  }
+  if (opt.episodes > 0)  // --episodes 0: no returns, rather than rows of zeros
+    for (auto& sim : sims) {
+      measure(*sim, "random", [](int, Rng& rng) -> Policy {
+        return [&rng](std::span<const float>, std::span<float> a) {
+          for (float& x : a) x = rng.uniform(-1.0f, 1.0f);
+        };
+      });
+      if (trained != nullptr)
+        measure(*sim, "trained", [&](int task, Rng&) -> Policy { return (*trained)(task); });
+    }
   return r;
 }
 

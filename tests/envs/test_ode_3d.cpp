@@ -213,10 +213,10 @@ TEST_SUITE("unit") {
     // 1.12 rad at step 2; the gap moves with the sub-step count, 0.004 at 20, and 20 puts step 1
     // further off, 0.007 against our 0.001); at the stop ODE's ERP/CFM (from MuJoCo's solref,
     // spec 7.4) lets the joint overshoot ~0.03 rad where MuJoCo's impedance (which also scales
-    // the pushing torque by 1 - d) holds it to ~0.003, so steps 5 and 10 are 0.027 off. Humanoid knee: starts 2 deg outside its stop like MuJoCo, and
-    // the different stop model shows most in the first step (0.017 of 0.06); later the swing
-    // agrees to 0.04 (2-5%). abdomen_y (against its spring, the whole lower body attached)
-    // agrees to 1.5e-3.
+    // the pushing torque by 1 - d) holds it to ~0.003, so steps 5 and 10 are 0.027 off. Humanoid
+    // knee: starts 2 deg outside its stop like MuJoCo, and the different stop model shows most in
+    // the first step (0.017 of 0.06); later the swing agrees to 0.04 (2-5%). abdomen_y (against
+    // its spring, the whole lower body attached) agrees to 1.5e-3.
     const auto hip = joint_response<AntGoal>(0.75f, 2, 0, 0.5f);
     const auto ankle = joint_response<AntGoal>(0.75f, 3, 1, 0.5f);
     const auto knee = joint_response<HumanoidDir>(1.4f, 6, 6, -0.5f);
