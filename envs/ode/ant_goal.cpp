@@ -19,11 +19,15 @@ RobotSpec3d AntRobot::spec() {
   s.floor_friction = 1.0;
   s.self_collision = false;  // conaffinity 0: robot-floor only
   s.contact_mass = 0.25;     // about a quarter of the ant per foot
-  // 14 x 3.57 ms per 0.05 s control period, where spec 7.5 says 20 x 2.5 ms: dWorldStep's cost is
-  // per sub-step, and 14 is the most that meets issue 6's 6000 env steps/s on one core. It moves
-  // the ant no further from MuJoCo than 20 does (README_3d.md, "Sub-steps").
-  s.substeps = 14;
-  s.substep = 0.05 / 14;
+  // MuJoCo's joint-space armature (a = 1 on every hinge, ~1000x the links' own inertia); lumped
+  // into the links (spec 7.3 B) it lets the hips spin the light torso, and random actions carry
+  // the ant 14 m in 10 s where MuJoCo's goes 2 m (README_3d.md, "Armature").
+  s.armature = Armature::joint;
+  // 8 x 6.25 ms per 0.05 s control period, where spec 7.5 says 20 x 2.5 ms (MuJoCo: 5 x 10 ms
+  // with RK4): the joint rows make each dWorldStep ~1.5x dearer, and 8 is the most sub-steps
+  // that meets issue 6's 6000 env steps/s on one core (README_3d.md, "Sub-steps").
+  s.substeps = 8;
+  s.substep = 0.05 / 8;
   s.actuator_count = AntGoal::kActDim;
   s.root_origin = {0.0, 0.0, kZ};
   s.mj_to_ode.push_back(0);

@@ -68,6 +68,7 @@ struct Robot3d::World {
   Robot3dOptions options;
   int substeps = 0;
   double h = 0.0;
+  Armature armature = Armature::lumped;
 
   WorldThreading threading;  // destroyed after the world (see ode_init.hpp)
   dWorldID world = nullptr;
@@ -76,6 +77,7 @@ struct Robot3d::World {
   dGeomID floor = nullptr;
   std::array<dBodyID, kMaxOdeBodies3d> body{};
   std::array<dJointID, kMaxHinges3d> hinge{};
+  std::array<dJointID, kMaxHinges3d> rate_row{};  // Armature::joint: each hinge's armature + damping row
   std::array<dGeomID, kMaxGeoms3d> geom{};
   std::array<int, kMaxOdeBodies3d> parent{};  // -1 for the root
   std::array<Vec3, kMaxOdeBodies3d> com0{};   // ODE body positions at qpos0
@@ -150,6 +152,10 @@ void Robot3d::World::build() {
       for (int c = 0; c < 3; ++c) mj_inertia0[u][static_cast<std::size_t>(3 * r + c)] = about_com.I[4 * r + c];
   }
 
+  // Armature::joint: a hinge with armature or damping gets its rate row (below) instead
+  auto use_row = [&](const HingeSpec3d& hs) {
+    return armature == Armature::joint && (hs.armature > 0.0 || hs.damping > 0.0);
+  };
   // ODE bodies: their MuJoCo bodies, or a dummy at the anchor of the hinge that moves them
   std::array<dMass, kMaxOdeBodies3d> om{};
   std::array<int, kMaxOdeBodies3d> mover{};  // the hinge moving each body
@@ -177,7 +183,7 @@ void Robot3d::World::build() {
     com0[u] = vec(m.c);
     dMassTranslate(&m, -m.c[0], -m.c[1], -m.c[2]);
     m.c[0] = m.c[1] = m.c[2] = 0.0;
-    if (mover[u] >= 0) {
+    if (mover[u] >= 0 && !use_row(s.hinges[static_cast<std::size_t>(mover[u])])) {
       // armature lumped into the child (spec 7.3 option B): I += a n n^T
       const HingeSpec3d& hs = s.hinges[static_cast<std::size_t>(mover[u])];
       const Vec3 n = normalized(hs.axis);
@@ -251,6 +257,7 @@ void Robot3d::World::build() {
       const Vec3 perp = r - dot(r, n) * n;
       inertia += dot(n, In) + m.mass * dot(perp, perp);
     }
+    if (use_row(hs)) inertia += hs.armature;  // else already in the child's I
     dJointID id = dJointCreateHinge(world, nullptr);
     dJointAttach(id, body[static_cast<std::size_t>(hs.child)], body[static_cast<std::size_t>(hs.parent)]);
     dJointSetHingeAnchor(id, hs.anchor.x, hs.anchor.y, hs.anchor.z);
@@ -261,6 +268,19 @@ void Robot3d::World::build() {
     dJointSetHingeParam(id, dParamStopCFM, soft_cfm(h, inertia));
     dJointSetHingeParam(id, dParamBounce, 0.0);
     hinge[static_cast<std::size_t>(j)] = id;
+    if (use_row(hs)) {
+      // one row, J qdot = the hinge's rate (child = body1, the axis fixed in the child)
+      dJointID row = dJointCreateAMotor(world, nullptr);
+      dJointAttach(row, body[static_cast<std::size_t>(hs.child)], body[static_cast<std::size_t>(hs.parent)]);
+      dJointSetAMotorMode(row, dAMotorUser);
+      dJointSetAMotorNumAxes(row, 1);
+      dJointSetAMotorAxis(row, 0, 1, n.x, n.y, n.z);
+      dJointSetAMotorParam(row, dParamFMax, dInfinity);
+      // ODE's soft row: force = (vel - qdot') / CFM. With CFM = 1 / (a/h + d) and
+      // vel = a qdot / (a + d h) that is -a (qdot' - qdot) / h - d qdot'.
+      dJointSetAMotorParam(row, dParamCFM, 1.0 / (hs.armature / h + hs.damping));
+      rate_row[static_cast<std::size_t>(j)] = row;
+    }
   }
 
   contact_erp = erp;
@@ -272,7 +292,12 @@ void Robot3d::World::apply_torques(std::span<const float> ctrl) noexcept {
     const HingeSpec3d& hs = spec.hinges[j];
     const dReal q = dJointGetHingeAngle(hinge[j]), qd = dJointGetHingeAngleRate(hinge[j]);
     const double u = ctrl[static_cast<std::size_t>(hs.actuator)];
-    dJointAddHingeTorque(hinge[j], hs.gear * u - hs.stiffness * q - hs.damping * qd);
+    if (rate_row[j] != nullptr) {
+      dJointSetAMotorParam(rate_row[j], dParamVel, hs.armature * qd / (hs.armature + hs.damping * h));
+      dJointAddHingeTorque(hinge[j], hs.gear * u - hs.stiffness * q);
+    } else {
+      dJointAddHingeTorque(hinge[j], hs.gear * u - hs.stiffness * q - hs.damping * qd);
+    }
   }
 }
 
@@ -311,6 +336,7 @@ Robot3d::Robot3d(const RobotSpec3d& spec, const Robot3dOptions& options) : w_(st
   w.options = options;
   w.substeps = options.substeps > 0 ? options.substeps : spec.substeps;
   w.h = spec.substep * spec.substeps / w.substeps;
+  w.armature = options.armature.value_or(spec.armature);
   w.build();
   // one warm step from qpos0 with the legs swinging sizes ODE's step arena and the contact
   // group's obstack to this robot; the env then puts the robot where it wants

@@ -9,7 +9,9 @@
 // map 1:1. Masses and inertias come from the geoms with MuJoCo's density (ODE's capsule and
 // sphere formulas are MuJoCo's). Every sub-step each hinge gets
 //   tau = gear * ctrl - stiffness * q - damping * qdot   (dJointAddHingeTorque, child = body1)
-// and armature is lumped into the hinge's child (spec 7.3 option B: I += a n n^T). Joint stops and
+// with the armature lumped into the hinge's child (spec 7.3 option B: I += a n n^T), or, with
+// Armature::joint, tau = gear * ctrl - stiffness * q and armature and damping in an implicit
+// joint-space row as in MuJoCo (see Armature). Joint stops and
 // contacts are soft (ERP/CFM from MuJoCo's default solref 0.02, 1, see the .cpp). Contacts: a
 // near callback over a simple space fills a fixed buffer; robot-floor always, robot-robot only
 // with self_collision and never between MuJoCo parent and child. README_3d.md lists every
@@ -19,6 +21,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -51,6 +54,20 @@ struct HingeSpec3d {
   int actuator = 0;  // the ctrl index driving it
 };
 
+// How MuJoCo's armature a (a joint-space inertia: it resists the joint's own rate) is carried
+// over to maximal coordinates (spec 7.3).
+enum class Armature {
+  // spec 7.3 option B: I += a n n^T on the child, damping as an explicit torque. Cheap, but the
+  // child's absolute rotation gets the inertia too: where a dwarfs the links (the ant, a = 1 vs
+  // ~1e-3) a hip torque spins the torso instead of the thigh (README_3d.md).
+  lumped,
+  // MuJoCo's own model: per hinge, one implicit velocity row between child and parent (a 1-axis
+  // dAMotor) whose force is -a (qdot' - qdot) / h - d qdot', qdot' the rate after the sub-step:
+  // armature and damping as one soft constraint, a pair torque on the joint's rate only. One more
+  // LCP row per hinge, so each sub-step costs more (ant: 1.5x).
+  joint,
+};
+
 struct RobotSpec3d {
   int ode_body_count = 0;                 // ODE body 0 is the root
   std::vector<int> mj_to_ode;             // ODE body of each MuJoCo body (0-based, world excluded)
@@ -65,6 +82,7 @@ struct RobotSpec3d {
   double contact_mass = 1.0;              // effective mass for the contact CFM (kg)
   int substeps = 20;
   double substep = 0.0025;                // s
+  Armature armature = Armature::lumped;
   int actuator_count = 0;
 };
 
@@ -85,6 +103,7 @@ struct Robot3dOptions {
   int substeps = 0;         // 0 = the spec's (and the sub-step is scaled to keep the control period)
   Solver solver = Solver::direct;
   int quick_iterations = 50;
+  std::optional<Armature> armature;  // unset = the robot's (RobotSpec3d::armature)
 };
 
 class Robot3d {

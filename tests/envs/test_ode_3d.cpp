@@ -5,11 +5,14 @@
 
 #include <ode/ode.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 
 #include "engine/core/rng.hpp"
 #include "envs/ode/ant_goal.hpp"
@@ -155,18 +158,18 @@ TEST_SUITE("unit") {
   TEST_CASE("ode 3d ant falls as MuJoCo does") {
     // spec 4.5, qpos0 and zero action: MuJoCo torso z 0.772 (t 0.05), 0.582 (0.5 s), 0.554 (1 s),
     // 0.530 (5 s), 4 ankle contacts. The first 0.05 s is the soft ankle stop snapping the legs
-    // into range with no contact: ours is within 2.2 mm (1.4 mm at 20 sub-steps). Later MuJoCo's
-    // soft friction lets the feet creep outward and the torso keeps sinking (it reaches 0.472 at
-    // 10 s); ODE's friction pyramid holds the feet where they land, so ours stays at the landing
-    // height (0.596 to 0.610 over 10 to 20 sub-steps, 0.607 at our 14). Accept 3 mm at 0.05 s,
-    // 3 cm at 0.5 s, 6 cm at 1 s and 8 cm at 5 s, and demand 4 contacts.
+    // into range with no contact: ours is 4 mm lower (at 8 sub-steps; 1.4 mm at 20). Later
+    // MuJoCo's soft friction lets the feet creep outward and the torso keeps sinking (it reaches
+    // 0.472 at 10 s); ODE's friction pyramid holds the feet where they land, so ours stays at the
+    // landing height (0.584 at our 8 sub-steps, 0.59-0.61 over 10 to 20). Accept 6 mm at 0.05 s,
+    // 2 cm at 0.5 s, 4.5 cm at 1 s and 7 cm at 5 s, and demand 4 contacts.
     AntGoal env;
     set_qpos0(env, 0.75f);
     std::array<float, 15> q{};
     std::array<float, 14> v{};
     const AntGoal::Act zero = AntGoal::Act::Zero();
     const std::array<std::pair<int, float>, 4> ref = {{{1, 0.772f}, {10, 0.582f}, {20, 0.554f}, {100, 0.530f}}};
-    const float tol[4] = {0.003f, 0.03f, 0.06f, 0.08f};
+    const float tol[4] = {0.006f, 0.02f, 0.045f, 0.07f};
     int t = 0;
     for (std::size_t k = 0; k < ref.size(); ++k) {
       while (t < ref[k].first) {
@@ -209,11 +212,12 @@ TEST_SUITE("unit") {
   TEST_CASE("ode 3d joint-level responses match MuJoCo") {
     // spec 4.6: torso welded, contacts off, one actuator at u; absolute tolerances in rad, set
     // from the measured gaps (README_3d.md) with some room. Ant: the joints are armature-dominated
-    // (I ~ 1, d = 1, tau = 75), so the free swing (steps 1, 2) matches to 0.012 (1% of the ankle's
-    // 1.12 rad at step 2; the gap moves with the sub-step count, 0.004 at 20, and 20 puts step 1
-    // further off, 0.007 against our 0.001); at the stop ODE's ERP/CFM (from MuJoCo's solref,
-    // spec 7.4) lets the joint overshoot ~0.03 rad where MuJoCo's impedance (which also scales
-    // the pushing torque by 1 - d) holds it to ~0.003, so steps 5 and 10 are 0.027 off. Humanoid
+    // (I ~ 1, d = 1, tau = 75), and at our 8 sub-steps of 6.25 ms semi-implicit Euler runs the
+    // free swing ahead of MuJoCo's RK4 by about one sub-step: hip +0.011 at step 1, +0.020 at
+    // step 2 (+0.004 / +0.008 at 20 sub-steps); the ankle, snapped into range by its stop,
+    // lags by 0.014 and 0.050. At the stop ODE's ERP/CFM (from MuJoCo's solref, spec 7.4) lets
+    // the joint overshoot ~0.03 rad where MuJoCo's impedance (which also scales the pushing
+    // torque by 1 - d) holds it to ~0.003, so steps 5 and 10 are 0.029 off. Humanoid
     // knee: starts 2 deg outside its stop like MuJoCo, and the different stop model shows most in
     // the first step (0.017 of 0.06); later the swing agrees to 0.04 (2-5%). abdomen_y (against
     // its spring, the whole lower body attached) agrees to 1.5e-3.
@@ -225,7 +229,7 @@ TEST_SUITE("unit") {
     const float ankle_ref[4] = {0.4618f, 1.1246f, 1.2252f, 1.2232f};
     const float knee_ref[4] = {-0.0615f, -0.2074f, -0.8123f, -1.8063f};
     const float abdomen_ref[4] = {0.0027f, 0.0078f, 0.0276f, 0.0657f};
-    const float ant_tol[4] = {0.015f, 0.015f, 0.035f, 0.035f};
+    const float ant_tol[4] = {0.02f, 0.06f, 0.035f, 0.035f};
     const float knee_tol[4] = {0.025f, 0.05f, 0.05f, 0.05f};
     for (std::size_t k = 0; k < 4; ++k) {
       CAPTURE(k);
@@ -234,6 +238,45 @@ TEST_SUITE("unit") {
       CHECK(std::abs(knee[k] - knee_ref[k]) < knee_tol[k]);
       CHECK(std::abs(abdomen[k] - abdomen_ref[k]) < 0.0025f);
     }
+  }
+
+  TEST_CASE("ode 3d ant: the armature resists the joints, not the torso") {
+    // MuJoCo's armature (a = 1 on every ant hinge, ~1000x the links' own inertia) lives in joint
+    // space. Lumped into the links instead (spec 7.3 B), it turns every hip torque mostly into
+    // torso yaw, and the ant skates off under random actions. Uniform random actions from qpos0,
+    // 8 sequences of 200 steps: MuJoCo 2.2.2 ends 2.0 m from the start on average, its torso yaw
+    // rate peaks at 8.1 rad/s; ours (Armature::joint) 3.0 m and 6.4 rad/s; lumped 13.6 m and
+    // 24.5 rad/s (README_3d.md, "Armature").
+    auto travel = [](std::optional<Armature> armature, double& max_yaw_rate) {
+      Robot3dOptions opt;
+      opt.armature = armature;
+      AntGoal env(TaskFamily{}, opt);
+      double distance = 0.0;
+      max_yaw_rate = 0.0;
+      for (int seq = 0; seq < 8; ++seq) {
+        set_qpos0(env, 0.75f);
+        csro::Rng rng(static_cast<std::uint64_t>(100 + seq), "probe-act", 0);
+        std::array<float, 15> q{};
+        std::array<float, 14> v{};
+        for (int t = 0; t < 200; ++t) {
+          env.step(random_action<AntGoal>(rng));
+          env.get_state(q, v);
+          max_yaw_rate = std::max(max_yaw_rate, static_cast<double>(std::abs(v[5])));
+        }
+        distance += std::hypot(q[0], q[1]) / 8.0;
+      }
+      return distance;
+    };
+    double yaw_rate = 0.0, lumped_yaw_rate = 0.0;
+    const double distance = travel(std::nullopt, yaw_rate);
+    const double lumped = travel(Armature::lumped, lumped_yaw_rate);
+    CAPTURE(distance);
+    CAPTURE(yaw_rate);
+    CHECK(distance < 4.5);
+    CHECK(yaw_rate < 12.0);
+    // the test can tell the two models apart
+    CHECK(lumped > 8.0);
+    CHECK(lumped_yaw_rate > 15.0);
   }
 
   TEST_CASE("ode 3d state round trip") {
