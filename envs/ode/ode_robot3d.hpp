@@ -88,7 +88,7 @@ struct RobotSpec3d {
 
 // dWorldStep is the default (spec 7.4): armature lumped into light links gives inertia ratios of
 // ~1000 (ant: 1 about the joint axis vs 3e-4 across it), which QuickStep's Gauss-Seidel does not
-// converge on (measured: with 30 iterations the zero-action ant twists its hips by 0.14 rad in one
+// converge on (measured on the lumped ant: with 30 iterations the zero-action ant twists its hips by 0.14 rad in one
 // step and walks off; with 100 it is still asymmetric, and slower than dWorldStep). QuickStep
 // also shuffles its rows with ODE's global dRand state, which other envs on other threads share,
 // so it is not reproducible across instances; dWorldStep is deterministic.
