@@ -24,8 +24,8 @@ RobotSpec3d AntRobot::spec() {
   // the ant 14 m in 10 s where MuJoCo's goes 2 m (README_3d.md, "Armature").
   s.armature = Armature::joint;
   // 8 x 6.25 ms per 0.05 s control period, where spec 7.5 says 20 x 2.5 ms (MuJoCo: 5 x 10 ms
-  // with RK4): the joint rows make each dWorldStep ~1.5x dearer, and 8 is the most sub-steps
-  // that meets issue 6's 6000 env steps/s on one core (README_3d.md, "Sub-steps").
+  // with RK4): the joint rows make each dWorldStep ~1.5x dearer, and 8 meets issue 6's 6000 env
+  // steps/s on one core with room (9 is at the line; README_3d.md, "Sub-steps").
   s.substeps = 8;
   s.substep = 0.05 / 8;
   s.actuator_count = AntGoal::kActDim;

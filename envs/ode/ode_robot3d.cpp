@@ -77,7 +77,7 @@ struct Robot3d::World {
   dGeomID floor = nullptr;
   std::array<dBodyID, kMaxOdeBodies3d> body{};
   std::array<dJointID, kMaxHinges3d> hinge{};
-  std::array<dJointID, kMaxHinges3d> rate_row{};  // Armature::joint: each hinge's armature + damping row
+  std::array<dJointID, kMaxHinges3d> rate_row{};  // Armature::joint: armature + damping rows
   std::array<dGeomID, kMaxGeoms3d> geom{};
   std::array<int, kMaxOdeBodies3d> parent{};  // -1 for the root
   std::array<Vec3, kMaxOdeBodies3d> com0{};   // ODE body positions at qpos0

@@ -11,11 +11,11 @@
 //   tau = gear * ctrl - stiffness * q - damping * qdot   (dJointAddHingeTorque, child = body1)
 // with the armature lumped into the hinge's child (spec 7.3 option B: I += a n n^T), or, with
 // Armature::joint, tau = gear * ctrl - stiffness * q and armature and damping in an implicit
-// joint-space row as in MuJoCo (see Armature). Joint stops and
-// contacts are soft (ERP/CFM from MuJoCo's default solref 0.02, 1, see the .cpp). Contacts: a
-// near callback over a simple space fills a fixed buffer; robot-floor always, robot-robot only
-// with self_collision and never between MuJoCo parent and child. README_3d.md lists every
-// approximation against MuJoCo with measurements.
+// joint-space row as in MuJoCo (see Armature). Joint stops and contacts are soft (ERP/CFM from
+// MuJoCo's default solref 0.02, 1, see the .cpp). Contacts: a near callback over a simple space
+// fills a fixed buffer; robot-floor always, robot-robot only with self_collision and never
+// between MuJoCo parent and child. README_3d.md lists every approximation against MuJoCo with
+// measurements.
 #pragma once
 
 #include <array>
@@ -88,8 +88,9 @@ struct RobotSpec3d {
 
 // dWorldStep is the default (spec 7.4): armature lumped into light links gives inertia ratios of
 // ~1000 (ant: 1 about the joint axis vs 3e-4 across it), which QuickStep's Gauss-Seidel does not
-// converge on (measured on the lumped ant: with 30 iterations the zero-action ant twists its hips by 0.14 rad in one
-// step and walks off; with 100 it is still asymmetric, and slower than dWorldStep). QuickStep
+// converge on (measured on the lumped ant: with 30 iterations the zero-action ant twists its
+// hips by 0.14 rad in one step and walks off; with 100 it is still asymmetric, and slower than
+// dWorldStep). QuickStep
 // also shuffles its rows with ODE's global dRand state, which other envs on other threads share,
 // so it is not reproducible across instances; dWorldStep is deterministic.
 enum class Solver {
