@@ -247,12 +247,14 @@ TEST_SUITE("unit") {
     // 8 sequences of 200 steps: MuJoCo 2.2.2 ends 2.0 m from the start on average, its torso yaw
     // rate peaks at 8.1 rad/s; ours (Armature::joint) 3.0 m and 6.4 rad/s; lumped 13.6 m and
     // 24.5 rad/s (README_3d.md, "Armature").
-    auto travel = [](std::optional<Armature> armature, double& max_yaw_rate) {
+    struct Travel {
+      double distance = 0.0, peak_yaw_rate = 0.0;
+    };
+    auto travel = [](std::optional<Armature> armature) {
       Robot3dOptions opt;
       opt.armature = armature;
       AntGoal env(TaskFamily{}, opt);
-      double distance = 0.0;
-      max_yaw_rate = 0.0;
+      Travel out;
       for (int seq = 0; seq < 8; ++seq) {
         set_qpos0(env, 0.75f);
         csro::Rng rng(static_cast<std::uint64_t>(100 + seq), "probe-act", 0);
@@ -261,22 +263,21 @@ TEST_SUITE("unit") {
         for (int t = 0; t < 200; ++t) {
           env.step(random_action<AntGoal>(rng));
           env.get_state(q, v);
-          max_yaw_rate = std::max(max_yaw_rate, static_cast<double>(std::abs(v[5])));
+          out.peak_yaw_rate = std::max(out.peak_yaw_rate, static_cast<double>(std::abs(v[5])));
         }
-        distance += std::hypot(q[0], q[1]) / 8.0;
+        out.distance += std::hypot(q[0], q[1]) / 8.0;
       }
-      return distance;
+      return out;
     };
-    double yaw_rate = 0.0, lumped_yaw_rate = 0.0;
-    const double distance = travel(std::nullopt, yaw_rate);
-    const double lumped = travel(Armature::lumped, lumped_yaw_rate);
-    CAPTURE(distance);
-    CAPTURE(yaw_rate);
-    CHECK(distance < 4.5);
-    CHECK(yaw_rate < 12.0);
+    const Travel joint = travel(std::nullopt);
+    const Travel lumped = travel(Armature::lumped);
+    CAPTURE(joint.distance);
+    CAPTURE(joint.peak_yaw_rate);
+    CHECK(joint.distance < 4.5);
+    CHECK(joint.peak_yaw_rate < 12.0);
     // the test can tell the two models apart
-    CHECK(lumped > 8.0);
-    CHECK(lumped_yaw_rate > 15.0);
+    CHECK(lumped.distance > 8.0);
+    CHECK(lumped.peak_yaw_rate > 15.0);
   }
 
   TEST_CASE("ode 3d state round trip") {
