@@ -1,10 +1,12 @@
-// Builds one KernelTable per compiled variant and chooses the active one.
+// Builds one KernelTable per compiled variant from the parts its TUs export as constant data, and
+// chooses the active one. This TU has no ISA flags: it only copies function addresses, so building
+// every table on any CPU is safe; a variant's code first runs once the CPU check has passed.
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 #include "kernels/kernels.hpp"
 
 namespace csro::kernels {
@@ -35,11 +37,9 @@ struct Tables {
   bool compiled[kVariantCount]{};
 
   Tables() {
-    auto build = [&](Variant v, void (*dense)(KernelTable&), void (*math)(KernelTable&)) {
+    auto build = [&](Variant v, const DenseKernels& dense, const MathKernels& math) {
       KernelTable& t = by_variant[static_cast<int>(v)];
-      t.variant = v;
-      dense(t);
-      math(t);
+      t = KernelTable{dense, math, v};
       if (!table_complete(t)) {
         std::fprintf(stderr, "csro: internal error: kernel table '%s' has missing entries\n",
                      name(v).data());
@@ -47,12 +47,12 @@ struct Tables {
       }
       compiled[static_cast<int>(v)] = true;
     };
-    build(Variant::ref, detail::fill_dense_ref, detail::fill_math_ref);
+    build(Variant::ref, detail::dense_ref, detail::math_ref);
 #if defined(CSRO_HAVE_AVX2)
-    build(Variant::avx2, detail::fill_dense_avx2, detail::fill_math_avx2);
+    build(Variant::avx2, detail::dense_avx2, detail::math_avx2);
 #endif
 #if defined(CSRO_HAVE_AVX512)
-    build(Variant::avx512, detail::fill_dense_avx512, detail::fill_math_avx512);
+    build(Variant::avx512, detail::dense_avx512, detail::math_avx512);
 #endif
   }
 };

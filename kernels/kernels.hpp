@@ -59,11 +59,9 @@ struct AdamArgs {
   float step_size = 0.0f, sqrt_bc2 = 1.0f;
 };
 
-// The function-pointer table of one variant. Every pointer is non-null in every table.
-struct KernelTable {
-  Variant variant;
-
-  // ---- dense layers ---------------------------------------------------------------------------
+// The function-pointer table of one variant, in the two parts its TUs export (dense layers and
+// the optimizer; elementwise math and losses). Every pointer is non-null in every table.
+struct DenseKernels {
   void (*gemm)(const GemmArgs& args);
   // out[j] = one chain acc = (accumulate ? out[j] : 0); for r = 0..rows-1: acc += x[r*ldx + j]
   // (so splitting the rows over two accumulate calls is exact). The bias gradient of a dense layer.
@@ -74,7 +72,9 @@ struct KernelTable {
   // Adam step over count parameters (see AdamArgs).
   void (*adam)(std::size_t count, float* param, const float* grad, float* m, float* v,
                const AdamArgs& args);
+};
 
+struct MathKernels {
   // ---- elementwise transcendentals (in-place allowed; finite for every finite input) ------------
   void (*exp)(std::size_t count, const float* x, float* y);          // input clamped to [-87.3, 88.7]
   void (*log)(std::size_t count, const float* x, float* y);          // input clamped to >= FLT_MIN
@@ -118,6 +118,10 @@ struct KernelTable {
   // writes d loss / d z (t x dim) scaled by `scale` when grad_z is non-null.
   float (*focal_loss)(int t, int dim, const float* z, const std::int32_t* task_ids, float scale,
                       float* grad_z);
+};
+
+struct KernelTable : DenseKernels, MathKernels {
+  Variant variant;
 };
 
 // ---- dispatch ---------------------------------------------------------------------------------

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 
 namespace csro::kernels::detail {
 namespace {
@@ -70,11 +70,11 @@ void adam_ref(std::size_t count, float* param, const float* grad, float* m, floa
 
 }  // namespace
 
-void fill_dense_ref(KernelTable& t) {
-  t.gemm = gemm_ref;
-  t.colsum = colsum_ref;
-  t.act_backward = act_backward_ref;
-  t.adam = adam_ref;
-}
+constinit const DenseKernels dense_ref{
+    .gemm = gemm_ref,
+    .colsum = colsum_ref,
+    .act_backward = act_backward_ref,
+    .adam = adam_ref,
+};
 
 }  // namespace csro::kernels::detail

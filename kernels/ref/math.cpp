@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 #include "kernels/math.hpp"
 
 namespace csro::kernels::detail {
@@ -207,19 +207,19 @@ void tanh_ref(std::size_t count, const float* x, float* y) {
   for (std::size_t i = 0; i < count; ++i) y[i] = tanh1(x[i]);
 }
 
-void fill_math_ref(KernelTable& t) {
-  t.exp = exp_ref;
-  t.log = log_ref;
-  t.tanh = tanh_ref;
-  t.softplus = softplus_ref;
-  t.log_sigmoid = log_sigmoid_ref;
-  t.sigmoid = sigmoid_ref;
-  t.tanh_gaussian_forward = tanh_gaussian_forward_ref;
-  t.tanh_gaussian_backward = tanh_gaussian_backward_ref;
-  t.gaussian_nll_forward = gaussian_nll_forward_ref;
-  t.gaussian_nll_backward = gaussian_nll_backward_ref;
-  t.club_terms = club_terms_ref;
-  t.focal_loss = focal_loss_ref;
-}
+constinit const MathKernels math_ref{
+    .exp = exp_ref,
+    .log = log_ref,
+    .tanh = tanh_ref,
+    .softplus = softplus_ref,
+    .log_sigmoid = log_sigmoid_ref,
+    .sigmoid = sigmoid_ref,
+    .tanh_gaussian_forward = tanh_gaussian_forward_ref,
+    .tanh_gaussian_backward = tanh_gaussian_backward_ref,
+    .gaussian_nll_forward = gaussian_nll_forward_ref,
+    .gaussian_nll_backward = gaussian_nll_backward_ref,
+    .club_terms = club_terms_ref,
+    .focal_loss = focal_loss_ref,
+};
 
 }  // namespace csro::kernels::detail

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "engine/core/rng.hpp"
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 #include "kernels/kernels.hpp"
 
 namespace {

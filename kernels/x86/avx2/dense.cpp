@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <immintrin.h>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 
 namespace csro::kernels::detail {
 namespace {
@@ -560,11 +560,11 @@ void adam_avx2(std::size_t count, float* param, const float* grad, float* m, flo
 
 }  // namespace
 
-void fill_dense_avx2(KernelTable& t) {
-  t.gemm = gemm_avx2;
-  t.colsum = colsum_avx2;
-  t.act_backward = act_backward_avx2;
-  t.adam = adam_avx2;
-}
+constinit const DenseKernels dense_avx2{
+    .gemm = gemm_avx2,
+    .colsum = colsum_avx2,
+    .act_backward = act_backward_avx2,
+    .adam = adam_avx2,
+};
 
 }  // namespace csro::kernels::detail

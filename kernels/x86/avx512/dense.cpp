@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <immintrin.h>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 
 namespace csro::kernels::detail {
 namespace {
@@ -581,11 +581,11 @@ void adam_avx512(std::size_t count, float* param, const float* grad, float* m, f
 
 }  // namespace
 
-void fill_dense_avx512(KernelTable& t) {
-  t.gemm = gemm_avx512;
-  t.colsum = colsum_avx512;
-  t.act_backward = act_backward_avx512;
-  t.adam = adam_avx512;
-}
+constinit const DenseKernels dense_avx512{
+    .gemm = gemm_avx512,
+    .colsum = colsum_avx512,
+    .act_backward = act_backward_avx512,
+    .adam = adam_avx512,
+};
 
 }  // namespace csro::kernels::detail

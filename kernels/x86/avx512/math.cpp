@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "kernels/detail/fill.hpp"
+#include "kernels/detail/parts.hpp"
 #include "kernels/math.hpp"
 
 namespace csro::kernels::detail {
@@ -33,19 +33,19 @@ void tanh_avx512(std::size_t count, const float* x, float* y) {
   simd::map1<V>(count, x, y, [](V v) noexcept { return simd::tanh_v(v); });
 }
 
-void fill_math_avx512(KernelTable& t) {
-  t.exp = exp_avx512;
-  t.log = log_avx512;
-  t.tanh = tanh_avx512;
-  t.softplus = softplus_avx512;
-  t.log_sigmoid = log_sigmoid_avx512;
-  t.sigmoid = sigmoid_avx512;
-  t.tanh_gaussian_forward = simd::loss::tanh_gaussian_forward<V>;
-  t.tanh_gaussian_backward = simd::loss::tanh_gaussian_backward<V>;
-  t.gaussian_nll_forward = simd::loss::gaussian_nll_forward<V>;
-  t.gaussian_nll_backward = simd::loss::gaussian_nll_backward<V>;
-  t.club_terms = simd::loss::club_terms<V>;
-  t.focal_loss = simd::loss::focal_loss<V>;
-}
+constinit const MathKernels math_avx512{
+    .exp = exp_avx512,
+    .log = log_avx512,
+    .tanh = tanh_avx512,
+    .softplus = softplus_avx512,
+    .log_sigmoid = log_sigmoid_avx512,
+    .sigmoid = sigmoid_avx512,
+    .tanh_gaussian_forward = simd::loss::tanh_gaussian_forward<V>,
+    .tanh_gaussian_backward = simd::loss::tanh_gaussian_backward<V>,
+    .gaussian_nll_forward = simd::loss::gaussian_nll_forward<V>,
+    .gaussian_nll_backward = simd::loss::gaussian_nll_backward<V>,
+    .club_terms = simd::loss::club_terms<V>,
+    .focal_loss = simd::loss::focal_loss<V>,
+};
 
 }  // namespace csro::kernels::detail
