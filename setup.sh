@@ -5,18 +5,21 @@
 #
 #   ./setup.sh                 install + configure + build
 #   ./setup.sh --with-torch    also install libtorch + OpenBLAS for the perf comparison (optional)
+#   ./setup.sh --with-qemu     also install qemu-user, to run the build on emulated CPUs (.ci/run)
 #   ./setup.sh --no-build      install packages only
 set -euo pipefail
 cd "$(dirname "$0")"
 
 with_torch=0
+with_qemu=0
 build=1
 for arg in "$@"; do
   case "$arg" in
     --with-torch) with_torch=1 ;;
+    --with-qemu) with_qemu=1 ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
-    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --no-build)" >&2; exit 2 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --with-qemu, --no-build)" >&2; exit 2 ;;
   esac
 done
 
@@ -27,6 +30,7 @@ packages=(
   libbenchmark-dev libmujoco-dev gnuplot-nox
 )
 [ "$with_torch" = 1 ] && packages+=(libtorch-dev libopenblas-dev)
+[ "$with_qemu" = 1 ] && packages+=(qemu-user)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,5 +1,6 @@
 # One doctest executable; each TEST_SUITE becomes a CTest label (unit, property, integration,
-# slow), so `ctest -L property` or `ctest -LE slow` select by kind.
+# golden, slow: the few tests over 10 s, by `* doctest::test_suite("slow")`), so
+# `ctest -L property` or `ctest -LE slow` select by kind.
 find_package(doctest REQUIRED)
 include(doctest)
 

@@ -62,7 +62,8 @@ TEST_SUITE("integration") {
   }
   TEST_CASE_TEMPLATE_INVOKE(cheetah_backends, Box2d, Ode);
 
-  TEST_CASE("ode 3d quick pipelines: ant-goal and humanoid-dir complete on 2 threads") {
+  TEST_CASE("ode 3d quick pipelines: ant-goal and humanoid-dir complete on 2 threads" *
+            doctest::test_suite("slow")) {
     for (const std::string config : {"ant_goal_quick", "humanoid_dir_quick"}) {
       CAPTURE(config);
       const fs::path out = csro::test::scratch(config);

@@ -180,7 +180,8 @@ TEST_SUITE("integration") {
 }
 
 TEST_SUITE("integration") {
-  TEST_CASE("point robot sweep: shared collection - each run equals the same run alone - resumable") {
+  TEST_CASE("point robot sweep: shared collection - each run equals the same run alone - resumable" *
+            doctest::test_suite("slow")) {
     const fs::path root = scratch("sweep"), alone = scratch("sweep-alone");
     std::string cmd = kBinary + " sweep " + quote(kConfig) + " --seeds 0-1 --algos csro,offpearl --jobs 2" +
                       " --threads 2 --out " + quote(root.string());

@@ -198,7 +198,7 @@ TEST_SUITE("integration") {
     CHECK(dir.entries().empty());
   }
 
-  TEST_CASE("collect: SAC learns the point robot") {
+  TEST_CASE("collect: SAC learns the point robot" * doctest::test_suite("slow")) {
     // one task (the shard option), hidden 256: the deterministic return of the last checkpoint
     // against the first, untrained one. That one stays at the origin (zero biases, so
     // tanh(mean(0)) = 0) for a return of -20, about what uniform random actions get (mean
