@@ -23,6 +23,8 @@
 #include "engine/collect/collect.hpp"
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/json_text.hpp"
+#include "engine/core/text_file.hpp"
 #include "engine/pipeline/meta_run.hpp"
 #include "envs/registry.hpp"
 
@@ -59,7 +61,12 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
 }
 
 // The final table of a run, from its results.json (the one place a finished run is described).
-void print_results_table(const nlohmann::json& r, const fs::path& results_file, int num_evals) {
+// results.json is small; the cap and the depth limit only guard against a damaged one
+nlohmann::json read_results_json(const fs::path& path) {
+  return parse_json(read_text_file(path, 64u << 20, "the results.json of a finished csro run"), path.string());
+}
+
+void print_results_table(const nlohmann::json& r, const fs::path& results_file, int num_evals) try {
   std::printf("\n%s / %s / seed %lld  (test tasks, last iteration, mean of %d runs each)\n",
               r.at("env").get<std::string>().c_str(), r.at("algo").get<std::string>().c_str(),
               r.at("seed").get<long long>(), num_evals);
@@ -73,6 +80,10 @@ void print_results_table(const nlohmann::json& r, const fs::path& results_file, 
   const auto& stage = r.at("stage_seconds");
   std::printf("wall %.1f s (collect %.1f s, train+eval %.1f s); results in %s\n", r.at("wall_seconds").get<double>(),
               stage.at("collect").get<double>(), stage.at("train_eval").get<double>(), results_file.string().c_str());
+} catch (const nlohmann::json::exception& e) {
+  throw Error({.file = results_file.string(),
+               .expected = "the results.json that csro run writes",
+               .message = fmt::format("a key is missing or of the wrong type ({})", e.what())});
 }
 
 // interactive: progress bars and the final table (off for the parallel jobs of a sweep).
@@ -80,7 +91,9 @@ template <class E>
 int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, bool interactive = true) {
   using D = typename LearnerDims<E>::type;
   ThreadPool pool(cfg.util.threads);
-  meta::Trainer<D>::check_config(cfg, file);  // before any long work
+  // every config check before anything is written or any long work starts
+  collect::check_config_for<E>(cfg);
+  meta::Trainer<D>::check_config(cfg, file);
   claim_run_dir(cfg, dir);
 
   // results.json is written last, so its presence means this run (claim_run_dir checked the
@@ -88,11 +101,18 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
   // those of this no-op invocation.
   const fs::path results_file = dir / "results.json";
   if (fs::exists(results_file)) {
+    const nlohmann::json results = read_results_json(results_file);
+    // a results.json copied in from another run must not be reported as this config's
+    const std::string expected_hash = config::hash_hex(cfg);
+    const auto stored = results.find("config_hash");
+    if (stored == results.end() || !stored->is_string() || stored->get<std::string>() != expected_hash)
+      throw Error({.file = results_file.string(),
+                   .key = "config_hash",
+                   .expected = fmt::format("{} (the hash of {})", expected_hash, file),
+                   .found = stored == results.end() ? std::string("nothing") : stored->dump(),
+                   .message = "this results.json is not of this config's run"});
     std::fprintf(stderr, "csro: run %s in %s finished before; nothing to do\n", file.c_str(), dir.string().c_str());
-    if (interactive) {
-      std::ifstream in(results_file);
-      print_results_table(nlohmann::json::parse(in), results_file, cfg.algo.num_evals);
-    }
+    if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
     return 0;
   }
 
@@ -167,6 +187,7 @@ void visit_env(const config::Config& cfg, const std::string& file, F&& f) {
 template <class E>
 int collect_only(const config::Config& cfg, const fs::path& dir) {
   ThreadPool pool(cfg.util.threads);
+  collect::check_config_for<E>(cfg);  // before anything is written
   claim_run_dir(cfg, dir);
   const auto t0 = std::chrono::steady_clock::now();
   const collect::Result collected = collect::collect<E>(cfg, pool, dir, collect::Options{});
@@ -229,7 +250,8 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
   const int per_job = std::max(1, threads / jobs);
   std::vector<SweepPair> pairs;
   for (config::Config& c : configs) {
-    meta::Trainer<D>::check_config(c, file);  // before any long work
+    collect::check_config_for<E>(c);  // every check before anything is written
+    meta::Trainer<D>::check_config(c, file);
     c.util.threads = per_job;
     c.data.dir = cdir.string();
     const fs::path dir = root / fmt::format("{}-{}-seed{}", stem, c.algo.name, c.util.seed);
@@ -292,8 +314,7 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
     std::vector<double> v[3];
     for (const SweepPair& p : pairs) {
       if (p.cfg.algo.name != algo) continue;
-      std::ifstream in(p.dir / "results.json");
-      const nlohmann::json r = nlohmann::json::parse(in);
+      const nlohmann::json r = read_results_json(p.dir / "results.json");
       const auto& tr = r.at("test_return");
       const double np = tr.at("np_online"), off = tr.at("offline"), pr = tr.at("prior");
       v[0].push_back(np);

@@ -401,11 +401,10 @@ Result dispatch_hidden(const config::Config& cfg, ThreadPool& pool,
 
 }  // namespace detail
 
-// Collects every task's dataset (env.n_tasks tasks, train and test alike, or opt.tasks); see the
-// header comment. collect.csv then lists the tasks collected by this call. Throws csro::Error on a bad config, a dataset of another config or an I/O failure.
+// Every check collect() makes of the config against env E, without touching the disk: the run
+// commands call it before they write anything. Throws csro::Error naming the key.
 template <envs::Env E>
-Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
-               const Options& opt = {}) {
+void check_config_for(const config::Config& cfg) {
   check_config(cfg, EnvShape{E::kName, E::kObsDim, E::kActDim, E::kMaxSteps});
   if constexpr (requires { E::kMaxTasks; }) {
     if (cfg.env.n_tasks > E::kMaxTasks) {
@@ -416,6 +415,14 @@ Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesyste
       throw Error(info);
     }
   }
+}
+
+// Collects every task's dataset (env.n_tasks tasks, train and test alike, or opt.tasks); see the
+// header comment. collect.csv then lists the tasks collected by this call. Throws csro::Error on a bad config, a dataset of another config or an I/O failure.
+template <envs::Env E>
+Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
+               const Options& opt = {}) {
+  check_config_for<E>(cfg);
   return detail::dispatch_hidden<E>(
       cfg, pool, collection_dir(cfg, run_dir), opt,
       std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});

@@ -1,10 +1,7 @@
 #include "engine/config/config.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -15,10 +12,15 @@
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/text_file.hpp"
 
 namespace csro::config {
 namespace fs = std::filesystem;
 namespace {
+
+// A config is a page of TOML; a cap keeps `csro run /dev/zero` (or a mistyped huge file) from
+// being read into memory.
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
 
 // Where a value came from: a file position, or a --set (then `file` is the config file named on
 // the command line, so the message still says which run the override belonged to).
@@ -263,20 +265,10 @@ class Loader {
   Loader& operator=(const Loader&) = delete;
 
   void apply_file(const fs::path& path, const std::string& named_by) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      ErrorInfo info;
-      info.file = path.string();
-      info.message = named_by.empty()
-                         ? fmt::format("cannot open config file: {}", std::strerror(errno))
-                         : fmt::format("cannot open config file named by 'base' in {}: {}",
-                                       named_by, std::strerror(errno));
-      info.expected = "a readable TOML file";
-      throw Error(std::move(info));
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    apply_text(text.str(), path);
+    const std::string what = named_by.empty()
+                                 ? std::string("a TOML config file")
+                                 : fmt::format("a TOML config file (named by 'base' in {})", named_by);
+    apply_text(read_text_file(path, kMaxConfigBytes, what), path);
   }
 
   void apply_text(std::string_view text, const fs::path& source) {

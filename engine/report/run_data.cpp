@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/error.hpp"
+#include "engine/core/json_text.hpp"
 
 namespace csro::report {
 namespace {
@@ -42,13 +43,6 @@ std::string shown(std::string_view s) {
                .message = std::move(message)});
 }
 
-json parse_json(std::string_view text, const std::string& file, int line) {
-  try {
-    return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    bad(file, line, "", "", "", fmt::format("not valid JSON ({})", e.what()));
-  }
-}
 
 const json& member(const json& obj, const std::string& key, const std::string& path,
                    const std::string& file, int line) {

@@ -108,6 +108,9 @@ TEST_SUITE("integration") {
                                  "--threads 65 kernels",
                                  "--kernels sse9 kernels",
                                  "kernels --set algo.meta_batch=8",
+                                 "config show /dev/zero",  // would read forever without the cap
+                                 "run /dev/zero",
+                                 "config show configs",    // a directory is not an empty config
                                  ""};
     for (const char* args : cases) {
       CAPTURE(args);
@@ -118,6 +121,8 @@ TEST_SUITE("integration") {
     CHECK(has(run_csro("frobnicate").err, "unknown subcommand 'frobnicate'"));
     CHECK(has(run_csro("config show configs/missing.toml").err, "configs/missing.toml"));
     CHECK(has(run_csro("--kernels sse9 kernels").err, "sse9"));
+    CHECK(has(run_csro("run /dev/zero").err, "/dev/zero: expected a TOML config file, found not a regular file"));
+    CHECK(has(run_csro("config show configs").err, "found a directory"));
   }
 
   TEST_CASE("cli: --help exits 0 on every level") {

@@ -169,6 +169,50 @@ TEST_SUITE("integration") {
       CHECK(o.output.find("blocker") != std::string::npos);
       CHECK(o.output.find("csro: error") != std::string::npos);
     }
+    SUBCASE("a finished directory whose results.json is another config's") {
+      const fs::path d = scratch("foreign-results");
+      fs::copy(good, d, fs::copy_options::recursive);
+      std::string text;
+      {
+        std::ifstream in(d / "results.json");
+        text.assign(std::istreambuf_iterator<char>(in), {});
+      }
+      const std::string field = "\"config_hash\": \"";
+      const std::size_t at = text.find(field);
+      REQUIRE(at != std::string::npos);
+      text.replace(at + field.size(), 16, "0123456789abcdef");
+      { std::ofstream(d / "results.json") << text; }
+      const Outcome o = run(command(d, 2, {}));
+      CHECK(o.exit_code == 2);
+      CHECK(o.output.find("results.json") != std::string::npos);
+      CHECK(o.output.find("config_hash") != std::string::npos);
+      CHECK(o.output.find("finished before") == std::string::npos);
+    }
+    SUBCASE("a damaged results.json: nested 200000 deep, or a number out of range") {
+      for (const std::string& bad : {std::string(200000, '['), std::string("{\"np_online\": 1e999}")}) {
+        const fs::path d = scratch("damaged-results");
+        fs::copy(good, d, fs::copy_options::recursive);
+        { std::ofstream(d / "results.json") << bad; }
+        const Outcome o = run(command(d, 2, {}));
+        CHECK(o.exit_code == 2);  // one clear error, not SIGSEGV (139)
+        CHECK(o.output.find("results.json") != std::string::npos);
+        CHECK(o.output.find("csro: error") != std::string::npos);
+        const Outcome rep = run(kBinary + " report " + quote(d.string()) + " --out " +
+                                quote(scratch("damaged-report").string()));
+        CHECK(rep.exit_code == 2);
+        CHECK(rep.output.find("results.json") != std::string::npos);
+      }
+    }
+    SUBCASE("a config the compiled sizes reject leaves nothing behind") {
+      for (const char* bad : {"collect.hidden_size=64", "env.obs_dim=7"}) {
+        CAPTURE(bad);
+        const fs::path d = scratch("rejected");
+        const Outcome o = run(command(d, 2, {"--set", bad}));
+        CHECK(o.exit_code == 2);
+        CHECK(o.output.find(std::string(bad).substr(0, std::string(bad).find('='))) != std::string::npos);
+        CHECK_FALSE(fs::exists(d));  // not even config.toml
+      }
+    }
     SUBCASE("another config in the same directory") {
       const fs::path d = scratch("other");
       fs::copy(good, d, fs::copy_options::recursive);
