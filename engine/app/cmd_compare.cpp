@@ -5,6 +5,7 @@
 // agents (their last checkpoint per test task, acting deterministically): trained on the
 // config's own env.backend, run unchanged on every backend. With --meta-run RUN_DIR, a finished
 // csro run is meta-tested on every backend too (the transfer gap; engine/app/meta_test.hpp).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -88,6 +89,10 @@ int run_compare(const Globals& globals, const CompareArgs& args) {
   if (backends.size() < 2)
     throw Error({.key = "--backends", .expected = "at least two comma-separated backends, e.g. box2d,ode",
                  .found = args.backends});
+  // a backend against itself reports zero divergence, which reads as agreement
+  for (std::size_t i = 0; i < backends.size(); ++i)
+    if (std::find(backends.begin() + static_cast<std::ptrdiff_t>(i) + 1, backends.end(), backends[i]) != backends.end())
+      throw Error({.key = "--backends", .expected = "each backend once", .found = args.backends});
   if (envs::find_env(cfg.env.name) == nullptr)
     throw Error({.file = args.file, .key = "env.name", .expected = envs::known_env_names(), .found = cfg.env.name});
   if (cfg.env.backend == "none")

@@ -176,7 +176,8 @@ inline void describe(AlgoConfig& c, FieldList& f) {
   f.add("club_use_sa", c.club_use_sa);
   f.add("meta_batch", c.meta_batch, {1, 1024});
   f.add("mb_replace", c.mb_replace);
-  f.add("num_iterations", c.num_iterations, {0, 10'000'000});
+  // at least one: a run of 0 iterations has no test returns to report (it wrote "iteration": -1)
+  f.add("num_iterations", c.num_iterations, {1, 10'000'000});
   f.add("eval_every", c.eval_every, {1, 10'000'000});
   f.add("num_train_steps_per_itr", c.num_train_steps_per_itr, {1, 100'000'000});
   f.add("embedding_batch_size", c.embedding_batch_size, {1, 1'000'000});

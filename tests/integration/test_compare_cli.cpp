@@ -130,6 +130,11 @@ TEST_SUITE("integration") {
     r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + " --backends box2d --out " +
                         quote(out.string()));
     CHECK(r.exit_code == 2);
+    // the same backend twice would report zero divergence
+    r = csro::test::run(csro::test::kCsroBinary + " compare " + quote(kCheetahQuick) + " --backends ode,ode --out " +
+                        quote(out.string()));
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("each backend once") != std::string::npos);
     r = csro::test::run(csro::test::kCsroBinary + " compare " +
                         quote(std::string(CSRO_SOURCE_DIR) + "/configs/point_robot_quick.toml") +
                         " --backends box2d,ode --out " + quote(out.string()));
