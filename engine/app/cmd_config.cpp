@@ -1,4 +1,5 @@
-// `csro config show <file> [--set key=value ...]`: the resolved config as TOML.
+// `csro config show <file> [--set key=value ...]`: the resolved config as TOML, once it has passed
+// every check `csro run` makes.
 #include <cstdio>
 #include <utility>
 
@@ -19,7 +20,9 @@ void add_config_command(CLI::App& root, Globals& globals, std::vector<Command>& 
   auto file = std::make_shared<std::string>();
   show->add_option("file", *file, "config file, e.g. configs/point_robot.toml")->required();
   out.push_back({show, [&globals, file] {
-                   const std::string text = config::to_resolved_toml(globals.resolve_config(*file));
+                   const config::Config cfg = globals.resolve_config(*file);
+                   check_runnable(cfg, *file);
+                   const std::string text = config::to_resolved_toml(cfg);
                    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() ||
                        std::fflush(stdout) != 0) {
                      ErrorInfo info;

@@ -342,6 +342,13 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
 
 }  // namespace
 
+void check_runnable(const config::Config& cfg, const std::string& file) {
+  visit_env(cfg, file, [&]<class E>(std::type_identity<E>) {
+    collect::check_config_for<E>(cfg);
+    meta::Trainer<typename LearnerDims<E>::type>::check_config(cfg, file);
+  });
+}
+
 // Registers `run`, `collect` and `sweep` (the pipeline commands share the run-directory rules).
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out) {
   auto* cmd = root.add_subcommand(

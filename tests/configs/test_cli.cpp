@@ -104,6 +104,7 @@ TEST_SUITE("integration") {
                                  "config show configs/point_robot.toml --set algo.meta_batch",
                                  "config show configs/point_robot.toml --set algo.meta_batch=eight",
                                  "config show configs/point_robot.toml --set algo.meta_batch=0",
+                                 "config show configs/point_robot.toml --set algo.num_iterations=0",
                                  "--threads 0 kernels",
                                  "--threads 65 kernels",
                                  "--kernels sse9 kernels",
@@ -123,6 +124,18 @@ TEST_SUITE("integration") {
     CHECK(has(run_csro("--kernels sse9 kernels").err, "sse9"));
     CHECK(has(run_csro("run /dev/zero").err, "/dev/zero: expected a TOML config file, found not a regular file"));
     CHECK(has(run_csro("config show configs").err, "found a directory"));
+    // config show validates as run does: an empty file resolves to no env at all
+    const std::filesystem::path empty = std::filesystem::path(CSRO_BINARY_DIR) / "test-tmp" / "empty.toml";
+    std::filesystem::create_directories(empty.parent_path());
+    { std::ofstream(empty) << ""; }
+    const Run e = run_csro("config show " + empty.string());
+    CHECK(e.code == 2);
+    CHECK(has(e.err, "env.name"));
+    check_one_line_error(e);
+    // and the compiled sizes, which only run checked before
+    const Run w = run_csro("config show configs/point_robot.toml --set collect.hidden_size=64");
+    CHECK(w.code == 2);
+    CHECK(has(w.err, "collect.hidden_size"));
   }
 
   TEST_CASE("cli: --help exits 0 on every level") {

@@ -257,14 +257,14 @@ TEST_SUITE("unit") {
   TEST_CASE("config: a missing file or base is named") {
     const ErrorInfo e = error_of([] { cfg::load_file("/nonexistent/csro.toml"); });
     CHECK(e.file == "/nonexistent/csro.toml");
-    CHECK(contains(e.message, "cannot open"));
+    CHECK(e.found == "no such file");
     CHECK(e.exit_code == 2);
 
     TempDir dir("base");
     const fs::path child = dir.write("child.toml", "base = \"gone.toml\"\n");
     const ErrorInfo be = error_of([&] { cfg::load_file(child); });
     CHECK(be.file == (dir.path / "gone.toml").string());
-    CHECK(contains(be.message, child.string()));
+    CHECK(contains(be.expected, child.string()));  // which file's 'base' named it
 
     const fs::path a = dir.write("a.toml", "base = \"b.toml\"\n");
     dir.write("b.toml", "base = \"a.toml\"\n");
