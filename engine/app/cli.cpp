@@ -83,9 +83,16 @@ int run(int argc, char** argv) {
   g.threads_opt =
       root.add_option("--threads", g.threads, "worker threads (default: util.threads, 2)")
           ->check(CLI::Range(1, 64));
-  g.seed_opt = root.add_option("--seed", g.seed, "root RNG seed (default: util.seed)")
-                   ->check(CLI::NonNegativeNumber);
+  // CLI11's NonNegativeNumber would print its range as [0 - 1.8e308] written out in 300 digits
+  const CLI::Validator seed_check(
+      [](const std::string& text) {
+        return !text.empty() && text[0] != '-' ? std::string() : "expected a seed: an integer >= 0, found " + text;
+      },
+      "INT>=0", "seed");
+  g.seed_opt = root.add_option("--seed", g.seed, "root RNG seed (default: util.seed)")->check(seed_check);
   g.out_opt = root.add_option("--out", g.out, "run directory (default: util.out_dir)");
+  root.add_flag("--wait-lock", g.wait_lock,
+               "if another csro process holds the output directory, wait for it instead of failing");
   root.add_option("--kernels", g.kernels,
                   "kernel variant: ref, avx2 or avx512 (default: best available)");
   g.sets_opt = root.add_option("--set", g.sets,

@@ -22,9 +22,11 @@
 #include "engine/app/learner_dims.hpp"
 #include "engine/collect/collect.hpp"
 #include "engine/core/atomic_file.hpp"
+#include "engine/core/dir_lock.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/json_text.hpp"
 #include "engine/core/text_file.hpp"
+#include "engine/data/hash.hpp"
 #include "engine/pipeline/meta_run.hpp"
 #include "envs/registry.hpp"
 
@@ -33,8 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A run directory belongs to one config: refuse to mix outputs of two.
-void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
+// A run directory belongs to one config: refuse to mix outputs of two. Only reads.
+void check_run_dir_owner(const config::Config& cfg, const fs::path& dir) {
   const fs::path existing = dir / "config.toml";
   if (fs::exists(existing)) {
     std::ifstream in(existing);
@@ -46,16 +48,14 @@ void claim_run_dir(const config::Config& cfg, const fs::path& dir) {
                    .found = first + " (use another --out)",
                    .message = "this run directory holds a run of another config"});
   }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw Error({.file = dir.string(), .message = "cannot create the run directory: " + ec.message(),
-                 .exit_code = 1});
+}
+
+// Before a run (or collection) starts writing into its directory; the caller holds its DirLock.
+void prepare_run_dir(const config::Config& cfg, const fs::path& dir) {
   config::write_resolved(cfg, dir);
   // a killed run may have left half-written temporaries; their complete versions get rewritten
   for (const char* sub : {"", "checkpoints"}) remove_stale_temporaries(dir / sub);
-  // a shared collection (data.dir) is cleaned by whoever collects into it (the sweep), never by
-  // one of the runs reading it: another may be writing there right now
+  // a shared collection (data.dir) is cleaned by collect() under that directory's own lock
   if (cfg.data.dir.empty())
     for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(dir / sub);
 }
@@ -88,17 +88,19 @@ void print_results_table(const nlohmann::json& r, const fs::path& results_file, 
 
 // interactive: progress bars and the final table (off for the parallel jobs of a sweep).
 template <class E>
-int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, bool interactive = true) {
+int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, DirLock::Wait wait,
+                 bool interactive = true) {
   using D = typename LearnerDims<E>::type;
   ThreadPool pool(cfg.util.threads);
   // every config check before anything is written or any long work starts
   collect::check_config_for<E>(cfg);
   meta::Trainer<D>::check_config(cfg, file);
-  claim_run_dir(cfg, dir);
+  const DirLock lock(dir, "csro run " + file, wait);
+  check_run_dir_owner(cfg, dir);
 
-  // results.json is written last, so its presence means this run (claim_run_dir checked the
-  // config) finished: report it as it is. Re-running would only rewrite its wall times with
-  // those of this no-op invocation.
+  // results.json is written last, so its presence means this run (check_run_dir_owner checked
+  // the config) finished: report it as it is and write nothing (the directory may be read-only
+  // by now). Re-running would only rewrite its wall times with those of this no-op invocation.
   const fs::path results_file = dir / "results.json";
   if (fs::exists(results_file)) {
     const nlohmann::json results = read_results_json(results_file);
@@ -115,6 +117,7 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
     if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
     return 0;
   }
+  prepare_run_dir(cfg, dir);
 
   std::fprintf(stderr, "csro: run %s (%s, %s, seed %lld) in %s\n", file.c_str(), std::string(E::kName).c_str(),
                cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed), dir.string().c_str());
@@ -143,6 +146,10 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
                         {"prior", ts.by_protocol[static_cast<int>(eval::Protocol::prior)]}});
   }
   const double wall = std::chrono::duration<double>(t2 - t0).count();
+  // what this results.json summarises, so a reader (csro report) can tell they belong together
+  nlohmann::json files = nlohmann::json::object();
+  for (const char* name : {"progress.csv", "eval.jsonl", "trajectories.jsonl"})
+    if (fs::exists(dir / name)) files[name] = sha256_file(dir / name);
   nlohmann::json results = {
       {"env", std::string(E::kName)},
       {"algo", cfg.algo.name},
@@ -154,6 +161,7 @@ int run_pipeline(const config::Config& cfg, const std::string& file, const fs::p
         {"offline", last.mean[static_cast<int>(eval::Protocol::offline)]},
         {"prior", last.mean[static_cast<int>(eval::Protocol::prior)]}}},
       {"per_task", per_task},
+      {"files", files},
       {"wall_seconds", wall},
       {"stage_seconds",
        {{"collect", std::chrono::duration<double>(t1 - t0).count()},
@@ -185,10 +193,12 @@ void visit_env(const config::Config& cfg, const std::string& file, F&& f) {
 
 // `csro collect`: only the first stage, e.g. to share one collection between algorithms.
 template <class E>
-int collect_only(const config::Config& cfg, const fs::path& dir) {
+int collect_only(const config::Config& cfg, const std::string& file, const fs::path& dir, DirLock::Wait wait) {
   ThreadPool pool(cfg.util.threads);
   collect::check_config_for<E>(cfg);  // before anything is written
-  claim_run_dir(cfg, dir);
+  const DirLock lock(dir, "csro collect " + file, wait);
+  check_run_dir_owner(cfg, dir);
+  prepare_run_dir(cfg, dir);
   const auto t0 = std::chrono::steady_clock::now();
   const collect::Result collected = collect::collect<E>(cfg, pool, dir, collect::Options{});
   std::printf("collect: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates; datasets in %s\n",
@@ -242,7 +252,8 @@ struct SweepPair {
 // `configs` holds each run's config as `csro run` would resolve it (algo-major, seed-minor).
 template <class E>
 int sweep(std::vector<config::Config> configs, const std::string& file, const fs::path& root,
-          const std::vector<std::string>& algos, const std::vector<std::int64_t>& seeds, int jobs) {
+          const std::vector<std::string>& algos, const std::vector<std::int64_t>& seeds, int jobs,
+          DirLock::Wait wait) {
   using D = typename LearnerDims<E>::type;
   const std::string stem = fs::path(file).stem().string();
   const fs::path cdir = root / "collect";
@@ -261,14 +272,9 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
   std::fprintf(stderr, "csro: sweep %s: %zu runs (%zu algos x %zu seeds), %d at a time with %d threads each, in %s\n",
                file.c_str(), pairs.size(), algos.size(), seeds.size(), jobs, per_job, root.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
+  const DirLock root_lock(root, "csro sweep " + file, wait);
   {
-    std::error_code ec;
-    fs::create_directories(cdir, ec);
-    if (ec)
-      throw Error({.file = cdir.string(), .message = "cannot create the collection directory: " + ec.message(),
-                   .exit_code = 1});
-    for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(cdir / sub);
-    ThreadPool pool(threads);
+    ThreadPool pool(threads);  // collect() locks and cleans the shared collection itself
     const collect::Result c = collect::collect<E>(pairs.front().cfg, pool, root, collect::Options{});
     std::fprintf(stderr, "csro: sweep collect done: %zu tasks collected, %zu found complete, %.1f s\n", c.timing.size(),
                  c.skipped.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -286,7 +292,7 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
         if (error) return;
       }
       try {
-        run_pipeline<E>(pairs[i].cfg, file, pairs[i].dir, jobs == 1);
+        run_pipeline<E>(pairs[i].cfg, file, pairs[i].dir, wait, jobs == 1);
       } catch (...) {
         std::lock_guard lock(report);
         if (!error) error = std::current_exception();
@@ -361,7 +367,7 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
                    const config::Config cfg = globals.resolve_config(*file);
                    int rc = 2;
                    visit_env(cfg, *file, [&]<class E>(std::type_identity<E>) {
-                     rc = run_pipeline<E>(cfg, *file, run_dir_of(globals, cfg, *file));
+                     rc = run_pipeline<E>(cfg, *file, run_dir_of(globals, cfg, *file), globals.lock_wait());
                    });
                    return rc;
                  }});
@@ -375,7 +381,7 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
                    const config::Config cfg = globals.resolve_config(*cfile);
                    int rc = 2;
                    visit_env(cfg, *cfile, [&]<class E>(std::type_identity<E>) {
-                     rc = collect_only<E>(cfg, run_dir_of(globals, cfg, *cfile));
+                     rc = collect_only<E>(cfg, *cfile, run_dir_of(globals, cfg, *cfile), globals.lock_wait());
                    });
                    return rc;
                  }});
@@ -416,7 +422,7 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
                                                               (fs::path(args->file).stem().string() + "-sweep");
                    int rc = 2;
                    visit_env(cfg, args->file, [&]<class E>(std::type_identity<E>) {
-                     rc = sweep<E>(configs, args->file, sweep_dir, algos, seeds, args->jobs);
+                     rc = sweep<E>(configs, args->file, sweep_dir, algos, seeds, args->jobs, globals.lock_wait());
                    });
                    return rc;
                  }});

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "engine/config/config.hpp"
+#include "engine/core/dir_lock.hpp"
 
 namespace csro::app {
 
@@ -24,6 +25,7 @@ struct Globals {
   std::string out;
   std::string kernels;
   std::vector<std::string> sets;
+  bool wait_lock = false;  // --wait-lock: wait for another process holding the directory
   // the CLI11 options, to tell "given" from "left at its default"
   CLI::Option* threads_opt = nullptr;
   CLI::Option* seed_opt = nullptr;
@@ -36,6 +38,7 @@ struct Globals {
   // For commands that read no config: --set, --seed and --out would be silently ignored, so
   // they are a usage error (csro::Error, exit 2) naming the command.
   void reject_config_options(std::string_view command) const;
+  DirLock::Wait lock_wait() const { return wait_lock ? DirLock::Wait::yes : DirLock::Wait::no; }
 };
 
 // What the chosen subcommand runs; returns the process exit code.

@@ -63,6 +63,7 @@
 
 #include "engine/collect/replay_buffer.hpp"
 #include "engine/config/config.hpp"
+#include "engine/core/dir_lock.hpp"
 #include "engine/core/progress.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
@@ -133,6 +134,13 @@ std::string dataset_hash(const config::Config& cfg);
 std::vector<std::int64_t> dataset_labels(const config::Config& cfg);
 // data.dir, or run_dir when it is "": where every output of collection goes.
 std::filesystem::path collection_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
+// data.dir, when set, must be a directory or not exist yet (csro::Error naming data.dir).
+void check_data_dir(const config::Config& cfg);
+// A shared collection (data.dir, not run_dir itself) is locked for the whole collection, waiting
+// for whoever holds it (a run that waited then finds the tasks done), and its leftover
+// temporaries are cleared under that lock. Null when there is no shared collection: run_dir's
+// own lock (held by the command) covers it.
+std::unique_ptr<DirLock> lock_shared_collection(const config::Config& cfg, const std::filesystem::path& run_dir);
 std::filesystem::path dataset_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
 std::filesystem::path dataset_path(const config::Config& cfg, const std::filesystem::path& run_dir,
                                    int task);
@@ -401,11 +409,12 @@ Result dispatch_hidden(const config::Config& cfg, ThreadPool& pool,
 
 }  // namespace detail
 
-// Every check collect() makes of the config against env E, without touching the disk: the run
+// Every check collect() makes of the config against env E, without writing to the disk: the run
 // commands call it before they write anything. Throws csro::Error naming the key.
 template <envs::Env E>
 void check_config_for(const config::Config& cfg) {
   check_config(cfg, EnvShape{E::kName, E::kObsDim, E::kActDim, E::kMaxSteps});
+  check_data_dir(cfg);
   if constexpr (requires { E::kMaxTasks; }) {
     if (cfg.env.n_tasks > E::kMaxTasks) {
       ErrorInfo info;
@@ -423,6 +432,7 @@ template <envs::Env E>
 Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
                const Options& opt = {}) {
   check_config_for<E>(cfg);
+  const std::unique_ptr<DirLock> shared = lock_shared_collection(cfg, run_dir);
   return detail::dispatch_hidden<E>(
       cfg, pool, collection_dir(cfg, run_dir), opt,
       std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});

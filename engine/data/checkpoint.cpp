@@ -167,11 +167,18 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
   }
   const auto count = load_pod<std::uint32_t>(image, 12);
   const auto total = load_pod<std::uint64_t>(image, 16);
-  if (size < total) {
-    fail(origin, fmt::format("truncated: expected {} bytes, found {}", total, size));
-  }
-  if (size > total) {
-    fail(origin, fmt::format("trailing bytes: expected {} bytes, found {}", total, size));
+  if (size != total) {
+    // a cut file and a damaged length field look alike; the checksum (over the file as it is)
+    // tells whether the header alone is wrong
+    const bool sum_ok = size >= kFixedHeader + kChecksumBytes &&
+                        load_pod<std::uint64_t>(image, size - kChecksumBytes) ==
+                            fnv1a64(std::span<const std::byte>(image.data(), size - kChecksumBytes));
+    if (sum_ok)
+      fail(origin, fmt::format("malformed header: it says {} bytes, the file has {} (its checksum matches)",
+                               total, size));
+    fail(origin, fmt::format("{} or damaged: the header says {} bytes, the file has {}, and the checksum does "
+                             "not match",
+                             size < total ? "truncated" : "has trailing bytes", total, size));
   }
   if (total < kFixedHeader + 4 + kChecksumBytes) {
     fail(origin, fmt::format("malformed header: total length {} is below the minimum {}", total,
@@ -202,6 +209,13 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
   need(hash_len, "config hash");
   c.config_hash_.assign(reinterpret_cast<const char*>(image.data() + pos), hash_len);
   pos += hash_len;
+  // the count comes from the file: each section takes at least 12 bytes (name and payload
+  // lengths), so a count the body cannot hold is refused before reserve() asks for up to
+  // 2^32 entries (found by tests/fuzz, fuzz_checkpoint)
+  if (count > (body - pos) / 12) {
+    fail(origin, fmt::format("malformed: {} sections cannot fit in the {} bytes left", count,
+                             body - pos));
+  }
   c.entries_.reserve(count);
   for (std::uint32_t i = 0; i < count; ++i) {
     need(4, "section name length");
@@ -273,6 +287,9 @@ void SectionReader::take(void* out, std::size_t n) {
 
 std::string SectionReader::get_string() {
   const auto n = get<std::uint32_t>();
+  // the length comes from the file: check it against the section before allocating, or a
+  // mis-laid section asks for up to 4 GiB (found by tests/fuzz, fuzz_checkpoint)
+  if (n > remaining()) take(nullptr, n);  // throws "section too short"
   std::string s(n, '\0');
   take(s.data(), n);
   return s;

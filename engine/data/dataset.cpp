@@ -15,6 +15,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/fatal.hpp"
 #include "engine/core/rng.hpp"
+#include "engine/data/hash.hpp"
 
 namespace csro {
 
@@ -401,12 +402,44 @@ std::vector<float> read_float_array_attr(hid_t fid, const std::string& file, con
   return v;
 }
 
+// The "checksum" attribute (see dataset.hpp): every array and every other attribute, each as
+// its name, a NUL, its byte length (u64 little-endian) and its bytes, in the file's order.
+std::string dataset_checksum(const DatasetInfo& info, const TransitionArrays& d) {
+  Sha256 h;
+  auto put = [&](std::string_view name, const void* data, std::size_t bytes) {
+    h.update(std::as_bytes(std::span(name.data(), name.size() + 1)));  // the NUL included
+    const std::uint64_t n = bytes;
+    h.update(std::as_bytes(std::span(&n, 1)));
+    h.update(std::span(static_cast<const std::byte*>(data), bytes));
+  };
+  auto put_span = [&](std::string_view name, auto span) { put(name, span.data(), span.size_bytes()); };
+  put_span("observations", d.observations);
+  put_span("actions", d.actions);
+  put_span("rewards", d.rewards);
+  put_span("next_observations", d.next_observations);
+  put_span("terminals", d.terminals);
+  put_span("timeouts", d.timeouts);
+  put_span("behavior_step", d.behavior_step);
+  put("format_version", &info.format_version, sizeof info.format_version);
+  put("env_name", info.env_name.data(), info.env_name.size());
+  put("task_index", &info.task_index, sizeof info.task_index);
+  put_span("task_params", std::span<const float>(info.task_params));
+  put("obs_dim", &info.obs_dim, sizeof info.obs_dim);
+  put("act_dim", &info.act_dim, sizeof info.act_dim);
+  put("config_hash", info.config_hash.data(), info.config_hash.size());
+  std::string hex = "sha256:";
+  for (std::uint8_t b : h.finish()) hex += fmt::format("{:02x}", b);
+  return hex;
+}
+
 DatasetInfo read_info(hid_t fid, const std::string& file) {
   DatasetInfo info;
   // the version first: another version may lay everything else out differently
   info.format_version = read_int_attr(fid, file, "format_version");
   if (info.format_version != kDatasetFormatVersion) {
-    fail(file, "format_version", "unsupported dataset format version",
+    fail(file, "format_version",
+         info.format_version == 1 ? "a dataset written before datasets carried checksums: collect it again"
+                                  : "unsupported dataset format version",
          fmt::format("{}", kDatasetFormatVersion), fmt::format("{}", info.format_version));
   }
   info.env_name = read_string_attr(fid, file, "env_name");
@@ -435,11 +468,10 @@ hid_t open_for_reading(const std::filesystem::path& path, const std::string& fil
 }
 
 // Opens `key`, checks dtype, rank, width and length (rows == 0: this key sets the length), and
-// reads its last `keep` rows (keep == 0: all) into out.
+// reads it into out.
 template <class T>
 void read_key(hid_t fid, const std::string& file, const char* key, Kind kind, bool matrix,
-              std::size_t width, const char* width_name, hsize_t& rows, std::size_t max_rows,
-              std::vector<T>& out) {
+              std::size_t width, const char* width_name, hsize_t& rows, std::vector<T>& out) {
   const htri_t exists = H5Lexists(fid, key, H5P_DEFAULT);
   if (exists <= 0) fail(file, key, "missing key");
   Hid dset(H5Dopen2(fid, key, H5P_DEFAULT), H5Dclose);
@@ -471,16 +503,10 @@ void read_key(hid_t fid, const std::string& file, const char* key, Kind kind, bo
          fmt::format("{}", dims[0]));
   }
 
-  // the last `keep` rows, as a ring buffer of that capacity would hold them
-  const hsize_t keep = (max_rows > 0 && max_rows < rows) ? max_rows : rows;
-  const hsize_t start[2] = {rows - keep, 0};
-  const hsize_t count[2] = {keep, matrix ? width : 1};
+  const hsize_t count[2] = {rows, matrix ? width : 1};
   Hid mem(H5Screate_simple(want_rank, count, nullptr), H5Sclose);
-  if (!mem.ok() ||
-      H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr) < 0) {
-    fail(file, key, "HDF5 selection failed: " + h5_reason());
-  }
-  out.resize(static_cast<std::size_t>(keep * count[1]));
+  if (!mem.ok()) fail(file, key, "HDF5 set-up failed: " + h5_reason());
+  out.resize(static_cast<std::size_t>(rows * count[1]));
   if (H5Dread(dset.get(), memory_type(kind), mem.get(), space.get(), H5P_DEFAULT, out.data()) < 0) {
     fail(file, key, "read failed (corrupt data?): " + h5_reason());
   }
@@ -497,7 +523,9 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
   const std::size_t n = data.rewards.size();
   const auto s = static_cast<std::size_t>(info.obs_dim);
   const auto a = static_cast<std::size_t>(info.act_dim);
-  const std::string tmp = file + ".tmp";
+  // unique per process: another process's temporary is never touched (cleared only under the
+  // directory's lock, by remove_stale_temporaries)
+  const std::string tmp = file + ".tmp." + std::to_string(::getpid());
 
   H5Lock lock;
   // removes the temporary on any failure, so nothing half-written survives
@@ -531,6 +559,7 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
     write_int_attr(f, file, "obs_dim", info.obs_dim);
     write_int_attr(f, file, "act_dim", info.act_dim);
     write_string_attr(f, file, "config_hash", info.config_hash);
+    write_string_attr(f, file, "checksum", dataset_checksum(info, data));  // last, over all the rest
     if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || fid.close() < 0) {
       fail(file, {}, fmt::format("cannot finish '{}' (disk full?): {}", tmp, h5_reason()), {}, {},
            1);
@@ -688,15 +717,13 @@ TaskBuffer load_dataset(const std::filesystem::path& path, const DatasetExpect& 
     const auto s = static_cast<std::size_t>(expect.obs_dim);
     const auto a = static_cast<std::size_t>(expect.act_dim);
     hsize_t rows = 0;
-    const std::size_t keep = expect.max_rows;
-    read_key(f, file, "observations", Kind::f32, true, s, "obs_dim", rows, keep, buf.obs_);
-    read_key(f, file, "actions", Kind::f32, true, a, "act_dim", rows, keep, buf.act_);
-    read_key(f, file, "rewards", Kind::f32, false, 1, "", rows, keep, buf.rewards_);
-    read_key(f, file, "next_observations", Kind::f32, true, s, "obs_dim", rows, keep,
-             buf.next_obs_);
-    read_key(f, file, "terminals", Kind::u8, false, 1, "", rows, keep, buf.terminals_);
-    read_key(f, file, "timeouts", Kind::u8, false, 1, "", rows, keep, buf.timeouts_);
-    read_key(f, file, "behavior_step", Kind::i32, false, 1, "", rows, keep, buf.behavior_step_);
+    read_key(f, file, "observations", Kind::f32, true, s, "obs_dim", rows, buf.obs_);
+    read_key(f, file, "actions", Kind::f32, true, a, "act_dim", rows, buf.act_);
+    read_key(f, file, "rewards", Kind::f32, false, 1, "", rows, buf.rewards_);
+    read_key(f, file, "next_observations", Kind::f32, true, s, "obs_dim", rows, buf.next_obs_);
+    read_key(f, file, "terminals", Kind::u8, false, 1, "", rows, buf.terminals_);
+    read_key(f, file, "timeouts", Kind::u8, false, 1, "", rows, buf.timeouts_);
+    read_key(f, file, "behavior_step", Kind::i32, false, 1, "", rows, buf.behavior_step_);
     // the attributes must describe the arrays they sit beside
     if (info.obs_dim != expect.obs_dim) {
       fail(file, "obs_dim", "attribute disagrees with the datasets' width",
@@ -706,8 +733,31 @@ TaskBuffer load_dataset(const std::filesystem::path& path, const DatasetExpect& 
       fail(file, "act_dim", "attribute disagrees with the datasets' width",
            fmt::format("{}", expect.act_dim), fmt::format("{}", info.act_dim));
     }
+    // the content rules first, so a damaged value that breaks one is named by row and key; the
+    // checksum then catches every change that still looks valid
+    validate(file, buf.info_, buf.arrays());
+    const std::string stored = read_string_attr(f, file, "checksum");
+    const std::string computed = dataset_checksum(info, buf.arrays());
+    if (stored != computed)
+      fail(file, "checksum",
+           "the file's contents do not match its checksum (damaged after writing): collect this "
+           "task again (remove the file)",
+           computed, stored);
   }
-  validate(file, buf.info_, buf.arrays());
+  // the last max_rows transitions, as a ring buffer of that capacity would hold them
+  if (expect.max_rows > 0 && expect.max_rows < buf.rewards_.size()) {
+    const std::size_t drop = buf.rewards_.size() - expect.max_rows;
+    const auto s = static_cast<std::ptrdiff_t>(expect.obs_dim);
+    const auto a = static_cast<std::ptrdiff_t>(expect.act_dim);
+    const auto d = static_cast<std::ptrdiff_t>(drop);
+    buf.obs_.erase(buf.obs_.begin(), buf.obs_.begin() + d * s);
+    buf.act_.erase(buf.act_.begin(), buf.act_.begin() + d * a);
+    buf.rewards_.erase(buf.rewards_.begin(), buf.rewards_.begin() + d);
+    buf.next_obs_.erase(buf.next_obs_.begin(), buf.next_obs_.begin() + d * s);
+    buf.terminals_.erase(buf.terminals_.begin(), buf.terminals_.begin() + d);
+    buf.timeouts_.erase(buf.timeouts_.begin(), buf.timeouts_.begin() + d);
+    buf.behavior_step_.erase(buf.behavior_step_.begin(), buf.behavior_step_.begin() + d);
+  }
   return buf;
 }
 

@@ -15,9 +15,14 @@
 //   /behavior_step      int32    N   the behaviour checkpoint (SAC step label) that acted
 //   root attributes: format_version (int32), env_name (string), task_index (int32),
 //                    task_params (float32[P], e.g. the goal), obs_dim, act_dim (int32),
-//                    config_hash (string)
+//                    config_hash (string),
+//                    checksum (string, written last): "sha256:" + the hex SHA-256 of every array
+//                    above, then every other attribute in the order listed, each fed as its name,
+//                    a NUL byte, its byte length (uint64 little-endian) and its little-endian bytes.
+//                    The loader recomputes it, so a flipped bit anywhere in the data is an error
+//                    naming the file, not a silently different run.
 //
-// Writing goes to "<path>.tmp" and is renamed into place after an fsync, so a killed run never
+// Writing goes to "<path>.tmp.<pid>" and is renamed into place after an fsync, so a killed run never
 // leaves a half-written file under the final name. Loading validates everything (keys, dtypes,
 // ranks, widths, lengths, finiteness, flags, attributes) and throws a csro::Error that names the
 // file, the key and what was wrong. HDF5's own error printing is silenced; its innermost message
@@ -40,7 +45,8 @@ namespace csro {
 
 class Rng;
 
-inline constexpr std::int32_t kDatasetFormatVersion = 1;
+// 2: the checksum attribute (version 1 files have none; they are refused, naming the version)
+inline constexpr std::int32_t kDatasetFormatVersion = 2;
 
 // The task-level attributes of a dataset file.
 struct DatasetInfo {
@@ -66,7 +72,7 @@ struct TransitionArrays {
 
 // Validates (as the loader would) and writes one task's dataset atomically. Throws csro::Error
 // naming the path: bad arrays (key, expected, found) or I/O failure (exit code 1; no file is left
-// under `path` nor under "<path>.tmp").
+// under `path` nor under "<path>.tmp.<pid>").
 void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
                    const TransitionArrays& data);
 

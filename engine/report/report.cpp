@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "engine/core/atomic_file.hpp"
+#include "engine/core/dir_lock.hpp"
 #include "engine/core/error.hpp"
 #include "engine/report/aggregate.hpp"
 
@@ -53,7 +54,7 @@ std::string params_text(const std::vector<double>& p) {
 }
 
 void env_section(std::string& md, const std::string& env, const std::vector<const Group*>& groups,
-                 std::vector<Figure>& figures, int& figure_no) {
+                 std::vector<Figure>& figures, std::vector<std::string>& notes, int& figure_no) {
   md += fmt::format("\n## {}\n\n### Final test return\n\n", env);
   md +=
       "| algo | seeds | last iteration | np_online | offline | prior | gap offline − np_online |\n";
@@ -148,11 +149,12 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
     Figure c = context_figure(groups);
     if (!c.stem.empty())
       mine.push_back(std::move(c));
-    else
-      md +=
-          "\nNo point-robot context figure: no run has trajectories.jsonl (runs older than the "
-          "context "
-          "traces).\n";
+    else {
+      const std::string why =
+          "no point-robot context figure: no run has trajectories.jsonl (runs older than the context traces)";
+      md += "\nNo" + why.substr(2) + ".\n";
+      notes.push_back(why);  // said on the terminal too: a figure fewer is easy to miss
+    }
   }
   mine.push_back(latent_figure(env, groups));
   md += "\n### Figures\n";
@@ -170,11 +172,11 @@ std::string read_bytes(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-// a private directory that is removed, with what it holds, when the scope ends
+// a private directory (under `parent`) that is removed, with what it holds, when the scope ends
 class Staging {
  public:
-  Staging() {
-    std::string tmpl = (fs::temp_directory_path() / "csro-report-XXXXXX").string();
+  explicit Staging(const fs::path& parent) {
+    std::string tmpl = (parent / ".csro-report-XXXXXX").string();
     if (::mkdtemp(tmpl.data()) == nullptr)
       throw Error(
           {.file = tmpl,
@@ -268,7 +270,7 @@ ReportFiles build_report(const std::vector<Run>& runs) {
                         cell(g.env), cell(g.algo), r->results.seed, cell(r->results.config_hash),
                         r->results.iteration, r->has_traces ? "yes" : "no");
   int figure_no = 0;
-  for (const auto& [env, gs] : by_env(groups)) env_section(md, env, gs, out.figures, figure_no);
+  for (const auto& [env, gs] : by_env(groups)) env_section(md, env, gs, out.figures, out.notes, figure_no);
   return out;
 }
 
@@ -297,8 +299,8 @@ std::string find_gnuplot() {
 }
 
 void render_report(const ReportFiles& files, const fs::path& out_dir, const std::string& gnuplot,
-                   std::vector<std::string>* warnings) {
-  const Staging stage;
+                   std::vector<std::string>* warnings, DirLock::Wait wait) {
+  const Staging stage(fs::temp_directory_path());
   std::vector<std::string> pngs;
   for (const Figure& f : files.figures) {
     write_file_atomic(stage.path() / (f.stem + ".dat"), f.data);
@@ -316,19 +318,35 @@ void render_report(const ReportFiles& files, const fs::path& out_dir, const std:
                    .exit_code = 1});
     pngs.push_back(std::move(png));
   }
+
+  // Every file goes into a staging directory inside out_dir first (same filesystem), then is
+  // renamed into place, report.md last: a full disk fails while staging and leaves out_dir as
+  // it was (or, when this call created it, not there at all).
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec)
-    throw Error({.file = out_dir.string(),
-                 .message = "cannot create the report directory: " + ec.message(),
-                 .exit_code = 1});
-  for (std::size_t i = 0; i < files.figures.size(); ++i) {
-    const Figure& f = files.figures[i];
-    write_file_atomic(out_dir / (f.stem + ".dat"), f.data);
-    write_file_atomic(out_dir / (f.stem + ".gp"), f.script);
-    write_file_atomic(out_dir / (f.stem + ".png"), pngs[i]);
+  const bool existed = fs::exists(out_dir, ec);
+  try {
+    const DirLock lock(out_dir, "csro report", wait);
+    const Staging out_stage(out_dir);
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < files.figures.size(); ++i) {
+      const Figure& f = files.figures[i];
+      for (const auto& [ext, bytes] : {std::pair<const char*, const std::string*>{".dat", &f.data},
+                                       {".gp", &f.script}, {".png", &pngs[i]}}) {
+        names.push_back(f.stem + ext);
+        write_file_atomic(out_stage.path() / names.back(), *bytes);
+      }
+    }
+    names.push_back("report.md");  // last: its presence means complete
+    write_file_atomic(out_stage.path() / names.back(), files.markdown);
+    for (const std::string& name : names)
+      if (std::rename((out_stage.path() / name).c_str(), (out_dir / name).c_str()) != 0)
+        throw Error({.file = (out_dir / name).string(),
+                     .message = std::string("cannot rename the report file into place: ") + std::strerror(errno),
+                     .exit_code = 1});
+  } catch (...) {
+    if (!existed) fs::remove_all(out_dir, ec);
+    throw;
   }
-  write_file_atomic(out_dir / "report.md", files.markdown);  // last: its presence means complete
 }
 
 }  // namespace csro::report

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/dir_lock.hpp"
 #include "engine/report/plots.hpp"
 #include "engine/report/run_data.hpp"
 
@@ -18,6 +19,7 @@ namespace csro::report {
 struct ReportFiles {
   std::string markdown;         // report.md
   std::vector<Figure> figures;  // in the order report.md shows them
+  std::vector<std::string> notes;  // what report.md says is missing (a figure left out, and why)
 };
 
 // Groups the runs (throws on conflicting runs) and makes report.md and every figure.
@@ -27,10 +29,12 @@ ReportFiles build_report(const std::vector<Run>& runs);
 // gnuplot-nox when there is none.
 std::string find_gnuplot();
 
-// Renders every figure with `gnuplot` (a path) and writes the report into `out_dir` (created).
-// Throws csro::Error, before writing anything into out_dir, when a figure does not render.
-// What gnuplot printed on stderr without failing goes to `warnings` ("NAME.gp: text").
+// Renders every figure with `gnuplot` (a path) and writes the report into `out_dir` (created),
+// holding out_dir's DirLock. Throws csro::Error, leaving out_dir as it was, when a figure does not
+// render or a file cannot be written (a full disk). What gnuplot printed on stderr without failing
+// goes to `warnings` ("NAME.gp: text").
 void render_report(const ReportFiles& files, const std::filesystem::path& out_dir,
-                   const std::string& gnuplot, std::vector<std::string>* warnings = nullptr);
+                   const std::string& gnuplot, std::vector<std::string>* warnings = nullptr,
+                   DirLock::Wait wait = DirLock::Wait::no);
 
 }  // namespace csro::report

@@ -14,6 +14,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/json_text.hpp"
+#include "engine/data/hash.hpp"
 
 namespace csro::report {
 namespace {
@@ -186,6 +187,17 @@ Results parse_results_json(std::string_view text, const std::string& file) {
       r.stage_seconds.emplace_back(name, v.get<double>());
     }
   }
+  if (j.contains("files")) {
+    const json& files = j["files"];
+    if (!files.is_object()) bad(file, 0, "files", "an object of file name: sha256", shown(files));
+    for (const auto& [name, v] : files.items()) {
+      const bool known = name == "progress.csv" || name == "eval.jsonl" || name == "trajectories.jsonl";
+      if (!known) bad(file, 0, "files", "progress.csv, eval.jsonl or trajectories.jsonl", name);
+      if (!v.is_string() || v.get<std::string>().size() != 64)
+        bad(file, 0, "files." + name, "a sha256 in hex", shown(v));
+      r.file_sha256.emplace_back(name, v.get<std::string>());
+    }
+  }
   return r;
 }
 
@@ -315,6 +327,18 @@ Run load_run(const fs::path& dir) {
   run.results = parse_results_json(
       read_text(results, "the results.json that csro run writes when it finishes"),
       results.string());
+  // the files results.json summarises must be the ones it was written with
+  for (const auto& [name, sha] : run.results.file_sha256) {
+    std::error_code ec;
+    const fs::path f = dir / name;
+    const std::string found = fs::is_regular_file(f, ec) ? sha256_file(f) : std::string("no such file");
+    if (found != sha)
+      throw Error({.file = f.string(),
+                   .key = "files." + name + " in " + results.string(),
+                   .expected = "sha256 " + sha,
+                   .found = found,
+                   .message = "this is not the file the run finished with (changed, damaged or copied in since)"});
+  }
   run.curves = parse_progress_csv(read_text(progress, "progress.csv with one row per iteration"),
                                   progress.string());
   std::error_code ec;

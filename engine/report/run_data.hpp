@@ -45,6 +45,9 @@ struct Results {
   std::vector<TaskResult> per_task;
   double wall_seconds = 0;
   std::vector<std::pair<std::string, double>> stage_seconds;  // in the file's order
+  // "files": the sha256 of the run's progress.csv, eval.jsonl (and trajectories.jsonl) when it
+  // finished; load_run checks them. Empty for a results.json written before csro recorded them.
+  std::vector<std::pair<std::string, std::string>> file_sha256;
 };
 
 // progress.csv: (training steps, test return) of every evaluated iteration, per protocol

@@ -59,6 +59,7 @@ inline std::vector<std::pair<std::string, std::string>> fingerprint(const fs::pa
     // wall-clock files and results.json (it carries wall time) are excluded; config.toml also
     // records util.threads and util.out_dir, which differ on purpose, so only its hash line counts
     if (rel.find("timing") != std::string::npos || rel == "results.json") continue;
+    if (fs::path(rel).filename() == "csro.lock") continue;  // the holder's pid, not an output
     if (rel == "config.toml") {
       std::ifstream in(f);
       std::string hash_line;

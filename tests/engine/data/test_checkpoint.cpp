@@ -156,8 +156,15 @@ TEST_SUITE("unit") {
     const auto e = catch_error([&] { (void)Checkpoint::read(path); });
     CAPTURE(e.text);
     CHECK(e.has(path.string()));
-    CHECK(e.has("truncated: expected " + std::to_string(bytes.size()) + " bytes, found " +
-                std::to_string(bytes.size() - 10)));
+    CHECK(e.has("truncated or damaged: the header says " + std::to_string(bytes.size()) +
+                " bytes, the file has " + std::to_string(bytes.size() - 10)));
+    // a bit flipped in the length field (byte 17) is not called truncated alone: the checksum fails
+    std::string flipped = bytes;
+    flipped[17] = static_cast<char>(flipped[17] ^ 0x01);
+    const auto f = catch_error([&] { (void)Checkpoint::parse(to_vector(flipped), "mem"); });
+    CAPTURE(f.text);
+    CHECK(f.has("or damaged"));
+    CHECK(f.has("the checksum does not match"));
     // every shorter prefix is refused too, the empty file and a bare magic included
     for (std::size_t n = 0; n < bytes.size(); n += 7) {
       const auto cut = to_vector(bytes.substr(0, n));

@@ -14,6 +14,7 @@
 #include <doctest/doctest.h>
 #include <hdf5.h>
 
+#include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/data/dataset.hpp"
@@ -456,13 +457,73 @@ TEST_SUITE("unit") {
     }
   }
 
-  TEST_CASE("dataset: a stale temporary from a killed run is replaced and removed") {
+  TEST_CASE("dataset: another process's temporary is left alone; the locked clean-up removes it") {
     csro::test::TempDir dir("ds-stale");
     const auto path = dir / "s.h5";
-    csro::test::write_bytes(dir / "s.h5.tmp", "half a file from a run that was killed");
-    point_builder().write(path);
+    csro::test::write_bytes(dir / "s.h5.tmp.999999", "half a file from a run that was killed");
+    point_builder().write(path);  // its own temporary is s.h5.tmp.<this pid>
+    CHECK(dir.entries() == std::vector<std::string>{"s.h5", "s.h5.tmp.999999"});
+    CHECK(csro::remove_stale_temporaries(dir.path()) == 1);
     CHECK(dir.entries() == std::vector<std::string>{"s.h5"});
     CHECK(csro::load_dataset(path, point_expect()).size() == 12);
+  }
+
+  TEST_CASE("dataset: one flipped bit in any array or attribute is refused by the checksum") {
+    csro::test::TempDir dir("ds-checksum");
+    const auto path = dir / "c.h5";
+    // the lowest bit of the first element: the value stays finite and in range, so only the
+    // checksum can tell (the silent-corruption cases)
+    for (const char* key : {"observations", "actions", "rewards", "next_observations", "behavior_step"}) {
+      CAPTURE(key);
+      point_builder().write(path);
+      haddr_t offset = HADDR_UNDEF;
+      {
+        H5File f(path);
+        const hid_t d = H5Dopen2(f.id(), key, H5P_DEFAULT);
+        offset = H5Dget_offset(d);  // contiguous layout: the raw bytes sit here in the file
+        H5Dclose(d);
+      }
+      REQUIRE(offset != HADDR_UNDEF);
+      std::string bytes = csro::test::read_bytes(path);
+      bytes[offset] = static_cast<char>(bytes[offset] ^ 0x01);
+      csro::test::write_bytes(path, bytes);
+      const auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+      CAPTURE(e.text);
+      CHECK(e.thrown);
+      CHECK(e.has(path.string()));
+      CHECK(e.has("'checksum'"));
+      CHECK(e.has("collect this task again"));
+    }
+    point_builder().write(path);
+    {
+      H5File f(path);
+      REQUIRE(H5Adelete(f.id(), "task_params") >= 0);
+      const hsize_t n = 2;
+      const float moved[2] = {0.5f, 0.8660255f};  // the goal, one ulp away
+      const hid_t space = H5Screate_simple(1, &n, nullptr);
+      const hid_t a = H5Acreate2(f.id(), "task_params", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_FLOAT, moved);
+      H5Aclose(a);
+      H5Sclose(space);
+    }
+    CHECK(catch_error([&] { (void)csro::load_dataset(path, point_expect()); }).has("'checksum'"));
+    // a file without the attribute (written before checksums) names the version and the fix
+    point_builder().write(path);
+    {
+      H5File f(path);
+      REQUIRE(H5Adelete(f.id(), "checksum") >= 0);
+      REQUIRE(H5Adelete(f.id(), "format_version") >= 0);
+      const hid_t scalar = H5Screate(H5S_SCALAR);
+      const std::int32_t v1 = 1;
+      const hid_t a = H5Acreate2(f.id(), "format_version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_INT32, &v1);
+      H5Aclose(a);
+      H5Sclose(scalar);
+    }
+    const auto old = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(old.text);
+    CHECK(old.has("'format_version'"));
+    CHECK(old.has("collect it again"));
   }
 
   TEST_CASE("task buffer: sampling is reproducible - uniform over rows - and allocation-free") {
