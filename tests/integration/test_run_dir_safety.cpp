@@ -3,14 +3,17 @@
 // The config is the smallest whole pipeline there is (tests/golden/point_robot_sac.toml, < 1 s).
 #include <doctest/doctest.h>
 
+#include <signal.h>
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -87,6 +90,35 @@ TEST_SUITE("integration") {
       CHECK(has(o, holder));
       CHECK(entries(d) == std::vector<std::string>{csro::DirLock::kFileName});  // nothing else written
     }
+  }
+
+  TEST_CASE("run directory: a second csro run while the first runs exits 1 naming the first's pid") {
+    const fs::path d = scratch("second-run");
+    // about 5 s of training, so the first is still running when the second starts
+    const std::string first = run_cmd(d, "--set algo.num_iterations=60");
+    std::FILE* p = ::popen(("exec " + first + " >/dev/null 2>&1 & echo $!").c_str(), "r");
+    REQUIRE(p != nullptr);
+    long pid = 0;
+    REQUIRE(std::fscanf(p, "%ld", &pid) == 1);
+    ::pclose(p);
+    const std::string mark = "pid " + std::to_string(pid) + ":";
+    std::string lock_text;
+    for (int i = 0; i < 500 && lock_text.find(mark) == std::string::npos; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::ifstream in(d / csro::DirLock::kFileName);
+      lock_text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    REQUIRE_MESSAGE(lock_text.find(mark) != std::string::npos, "the first run never took the lock");
+    const Outcome second = run(run_cmd(d, "--set algo.num_iterations=60"));
+    CAPTURE(second.output);
+    const bool first_still_running = ::kill(static_cast<pid_t>(pid), 0) == 0;
+    CHECK(second.exit_code == 1);
+    CHECK(has(second, "in use by " + mark + " csro run " + kConfig));
+    CHECK(first_still_running);
+    // the first one (the shell's child, not ours) finishes undisturbed: results.json comes last
+    for (int i = 0; i < 600 && !fs::exists(d / "results.json"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    CHECK(fs::exists(d / "results.json"));
   }
 
   TEST_CASE("run directory: two runs started together on one directory never corrupt it") {
