@@ -1,9 +1,12 @@
 #include "engine/data/dataset.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <limits>
 #include <mutex>
 #include <system_error>
 #include <unistd.h>
@@ -317,6 +320,79 @@ void fsync_file(const std::string& file, const std::string& path) {
   ::close(fd);
 }
 
+// ---- the seal: a whole-file digest HDF5 never parses ------------------------------------------
+
+// The first kSealBytes of a dataset file are an HDF5 user block (HDF5 and h5py skip it) holding
+// "csro dataset seal 1\nsha256 <hex>\nbytes <N>\n", NUL-padded: the SHA-256 of bytes
+// [kSealBytes, N) and the file's size N. The loader checks it before libhdf5 sees a byte, because
+// HDF5 1.10's parser trusts damaged object headers (fuzzing found heap over-reads, a
+// use-after-free and a hang inside H5Fopen/H5Aread: tests/fuzz/regressions/README.md).
+constexpr std::size_t kSealBytes = 512;
+constexpr std::string_view kSealMagic = "csro dataset seal 1\n";
+
+// SHA-256 of the file's bytes from kSealBytes on, and its size; throws naming the file
+std::pair<std::string, std::uint64_t> digest_after_seal(const std::string& file, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) fail(file, {}, fmt::format("cannot open '{}': {}", path, std::strerror(errno)), {}, {}, 1);
+  Sha256 h;
+  std::vector<std::byte> buf(1 << 16);
+  std::uint64_t size = 0;
+  for (;;) {
+    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f);
+    const std::size_t skip = size >= kSealBytes ? 0 : std::min<std::size_t>(n, kSealBytes - size);
+    h.update(std::span<const std::byte>(buf.data() + skip, n - skip));
+    size += n;
+    if (n < buf.size()) break;
+  }
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) fail(file, {}, fmt::format("read error on '{}'", path), {}, {}, 1);
+  std::string hex;
+  for (std::uint8_t b : h.finish()) hex += fmt::format("{:02x}", b);
+  return {hex, size};
+}
+
+std::string seal_text(const std::string& sha, std::uint64_t size) {
+  return fmt::format("{}sha256 {}\nbytes {}\n", kSealMagic, sha, size);
+}
+
+// fills the user block of the closed file `tmp`
+void write_seal(const std::string& file, const std::string& tmp) {
+  const auto [sha, size] = digest_after_seal(file, tmp);
+  std::string block = seal_text(sha, size);
+  block.resize(kSealBytes, '\0');
+  const int fd = ::open(tmp.c_str(), O_WRONLY);
+  const bool ok = fd >= 0 && ::pwrite(fd, block.data(), block.size(), 0) == static_cast<ssize_t>(block.size());
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok) fail(file, {}, fmt::format("cannot seal '{}': {}", tmp, std::strerror(err)), {}, {}, 1);
+}
+
+// refuses, before HDF5 opens it, a file whose seal is missing or does not match its bytes
+void check_seal(const std::string& file) {
+  std::string head(kSealBytes, '\0');
+  {
+    std::FILE* f = std::fopen(file.c_str(), "rb");
+    if (f == nullptr) fail(file, {}, fmt::format("cannot open: {}", std::strerror(errno)), {}, {}, 1);
+    head.resize(std::fread(head.data(), 1, head.size(), f));
+    std::fclose(f);
+  }
+  const auto [sha, size] = digest_after_seal(file, file);
+  if (head.size() < kSealBytes || head.compare(0, kSealMagic.size(), kSealMagic) != 0)
+    fail(file, "seal",
+         "no csro seal in the file's first 512 bytes: not a dataset csro wrote (format 2), or its start "
+         "is damaged; collect this task again (remove the file)");
+  const std::string want = seal_text(sha, size);
+  if (head.compare(0, want.size(), want) != 0 ||
+      head.find_first_not_of('\0', want.size()) != std::string::npos) {
+    const std::string stored = head.substr(kSealMagic.size(), head.find('\0') - kSealMagic.size());
+    fail(file, "seal",
+         "the file's bytes do not match its seal (damaged or truncated after writing): collect this task "
+         "again (remove the file)",
+         want.substr(kSealMagic.size()), stored);
+  }
+}
+
 // ---- reading ---------------------------------------------------------------------------------
 
 std::int32_t read_int_attr(hid_t fid, const std::string& file, const char* name) {
@@ -458,6 +534,7 @@ hid_t open_for_reading(const std::filesystem::path& path, const std::string& fil
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) fail(file, {}, "dataset file does not exist");
   if (!std::filesystem::is_regular_file(status)) fail(file, {}, "not a regular file");
+  check_seal(file);
   const htri_t is_hdf5 = H5Fis_hdf5(file.c_str());
   if (is_hdf5 == 0) fail(file, {}, "not an HDF5 file (no HDF5 signature)");
   const hid_t fid = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -504,6 +581,15 @@ void read_key(hid_t fid, const std::string& file, const char* key, Kind kind, bo
   }
 
   const hsize_t count[2] = {rows, matrix ? width : 1};
+  // the sizes come from the file: they must describe bytes that are there before anything is
+  // allocated for them (the writer stores every array contiguous and unfiltered)
+  const hsize_t stored = H5Dget_storage_size(dset.get());
+  hsize_t file_bytes = 0;
+  if (H5Fget_filesize(fid, &file_bytes) < 0) fail(file, key, "cannot read the file's size: " + h5_reason());
+  if (rows > std::numeric_limits<hsize_t>::max() / count[1] / sizeof(T) || stored != rows * count[1] * sizeof(T) ||
+      stored > file_bytes)
+    fail(file, key, "the array's header and its stored bytes disagree (damaged or not written by csro)",
+         fmt::format("{} x {} values of {} bytes", rows, count[1], sizeof(T)), fmt::format("{} bytes stored", stored));
   Hid mem(H5Screate_simple(want_rank, count, nullptr), H5Sclose);
   if (!mem.ok()) fail(file, key, "HDF5 set-up failed: " + h5_reason());
   out.resize(static_cast<std::size_t>(rows * count[1]));
@@ -538,7 +624,8 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
   } guard{tmp};
   {
     Hid fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-    if (!fcpl.ok() || H5Pset_obj_track_times(fcpl.get(), 0) < 0) {
+    if (!fcpl.ok() || H5Pset_obj_track_times(fcpl.get(), 0) < 0 ||
+        H5Pset_userblock(fcpl.get(), kSealBytes) < 0) {  // room for the seal
       fail(file, {}, "HDF5 set-up failed: " + h5_reason(), {}, {}, 1);
     }
     Hid fid(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), H5Fclose);
@@ -565,6 +652,7 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
            1);
     }
   }
+  write_seal(file, tmp);
   // durable before visible: the data, then the name, then the directory entry
   fsync_file(file, tmp);
   if (std::rename(tmp.c_str(), file.c_str()) != 0) {

@@ -81,17 +81,34 @@ DatasetExpect point_expect() {
 
 // ---- HDF5 surgery: make bad files on purpose ------------------------------------------------
 
+// Rewrites the seal in a dataset's user block (dataset.cpp's documented format) over the bytes as
+// they are now, so the surgery below reaches the checks behind the seal.
+void reseal(const std::filesystem::path& p) {
+  std::string bytes = csro::test::read_bytes(p);
+  REQUIRE(bytes.size() > 512);
+  const std::string sha = csro::sha256_hex(std::as_bytes(std::span(bytes.data() + 512, bytes.size() - 512)));
+  std::string seal = "csro dataset seal 1\nsha256 " + sha + "\nbytes " + std::to_string(bytes.size()) + "\n";
+  seal.resize(512, '\0');
+  bytes.replace(0, 512, seal);
+  csro::test::write_bytes(p, bytes);
+}
+
+// HDF5 surgery on a dataset file, resealed when closed
 class H5File {
  public:
-  explicit H5File(const std::filesystem::path& p) {
+  explicit H5File(const std::filesystem::path& p) : path_(p) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     id_ = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     REQUIRE(id_ >= 0);
   }
-  ~H5File() { H5Fclose(id_); }
+  ~H5File() {
+    H5Fclose(id_);
+    reseal(path_);
+  }
   hid_t id() const { return id_; }
 
  private:
+  std::filesystem::path path_;
   hid_t id_;
 };
 
@@ -237,7 +254,7 @@ TEST_SUITE("unit") {
     csro::test::write_bytes(dir / "text.h5", std::string(4096, 'x'));
     e = catch_error([&] { (void)csro::load_dataset(dir / "text.h5", point_expect()); });
     CAPTURE(e.text);
-    CHECK(e.has("not an HDF5 file"));
+    CHECK(e.has("no csro seal"));  // refused before libhdf5 parses it
   }
 
   TEST_CASE("dataset: a truncated file is refused by name") {
@@ -250,7 +267,13 @@ TEST_SUITE("unit") {
     CAPTURE(e.text);
     CHECK(e.thrown);
     CHECK(e.has(path.string()));
-    CHECK(e.has("truncated or corrupt"));
+    CHECK(e.has("damaged or truncated"));
+    // a file truncated and resealed by hand reaches HDF5, which refuses it by name too
+    reseal(path);
+    const auto h = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(h.text);
+    CHECK(h.has(path.string()));
+    CHECK(h.has("truncated or corrupt"));
   }
 
   TEST_CASE("dataset: wrong observation width names the key and both widths") {
@@ -342,6 +365,32 @@ TEST_SUITE("unit") {
     CAPTURE(e.text);
     CHECK(e.has("'terminals'"));
     CHECK(e.has("row 3"));
+  }
+
+  TEST_CASE("dataset: an array whose header claims more rows than the file stores is refused before allocating") {
+    // found by fuzz_dataset (tests/fuzz/regressions/dataset/chunked_2g_rows.h5): 2^31 declared
+    // rows, no chunk written, and the loader allocated 16 GiB for a 7.8 KiB file
+    csro::test::TempDir dir("ds-huge");
+    const auto path = dir / "h.h5";
+    point_builder().write(path);
+    {
+      H5File f(path);
+      REQUIRE(H5Ldelete(f.id(), "observations", H5P_DEFAULT) >= 0);
+      const hsize_t dims[2] = {hsize_t{1} << 31, kS}, chunk[2] = {1024, kS};
+      const hid_t space = H5Screate_simple(2, dims, nullptr);
+      const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+      H5Pset_chunk(dcpl, 2, chunk);
+      const hid_t d = H5Dcreate2(f.id(), "observations", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+      REQUIRE(d >= 0);
+      H5Dclose(d);
+      H5Pclose(dcpl);
+      H5Sclose(space);
+    }
+    const auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+    CAPTURE(e.text);
+    CHECK(e.has("'observations'"));
+    CHECK(e.has("header and its stored bytes disagree"));
+    CHECK(e.has("2147483648 x 2 values"));
   }
 
   TEST_CASE("dataset: config hash and env name mismatches") {
@@ -487,6 +536,15 @@ TEST_SUITE("unit") {
       std::string bytes = csro::test::read_bytes(path);
       bytes[offset] = static_cast<char>(bytes[offset] ^ 0x01);
       csro::test::write_bytes(path, bytes);
+      // the seal catches it before HDF5 reads a byte
+      const auto sealed = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
+      CAPTURE(sealed.text);
+      CHECK(sealed.has(path.string()));
+      CHECK(sealed.has("'seal'"));
+      CHECK(sealed.has("do not match its seal"));
+      CHECK(catch_error([&] { (void)csro::read_dataset_info(path); }).has("'seal'"));
+      // and a flip made by someone who also rewrote the seal, by the checksum attribute
+      reseal(path);
       const auto e = catch_error([&] { (void)csro::load_dataset(path, point_expect()); });
       CAPTURE(e.text);
       CHECK(e.thrown);
