@@ -6,6 +6,7 @@ option(CSRO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this
 option(CSRO_SANITIZE "Build every target with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CSRO_BUILD_TESTS "Build the doctest suite" ON)
 option(CSRO_BUILD_PERF "Build the benchmarks in perf/" ON)
+option(CSRO_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang only)" OFF)
 # The MuJoCo 2.2.2 reference backend (envs/mujoco/): on when Debian's libmujoco-dev is found.
 set(CSRO_WITH_MUJOCO "auto" CACHE STRING "MuJoCo reference backend: auto (on when found) | ON | OFF")
 set_property(CACHE CSRO_WITH_MUJOCO PROPERTY STRINGS auto ON OFF)
@@ -46,6 +47,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 (engine/data/hash)
 find_package(Threads REQUIRED)
 # Debian's mujocoConfig.cmake names /usr/include/libqhull_r/ (a package it does not depend on)
 # as an include path, which CMake refuses; so the header and library are found directly.
@@ -95,4 +97,24 @@ if(CSRO_BUILD_TESTS)
 endif()
 if(CSRO_BUILD_PERF)
   add_subdirectory(perf)
+endif()
+
+# Fuzzing (tests/fuzz/README.md): libFuzzer exists only in clang. The libraries the targets link
+# get coverage instrumentation plus ASan + UBSan; the targets themselves link -fsanitize=fuzzer.
+# The kernels' ISA object libraries (csro_kernels_avx2/avx512) are left alone: no parser reaches
+# them, and uninstrumented they keep kernels/check_isa_objects.cmake's strict form (no static
+# initialisers at all) meaningful.
+if(CSRO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CSRO_FUZZ=ON needs clang (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with CC=clang-14 CXX=clang++-14 (or use .ci/fuzz)")
+  endif()
+  set(CSRO_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  foreach(lib csro_kernels csro_engine)
+    target_compile_options(${lib} PRIVATE ${CSRO_FUZZ_FLAGS})
+    # whatever links them (the targets, or csro itself) needs the sanitizer runtimes
+    target_link_options(${lib} INTERFACE -fsanitize=address,undefined)
+  endforeach()
+  add_subdirectory(tests/fuzz)
 endif()

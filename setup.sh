@@ -6,31 +6,35 @@
 #   ./setup.sh                 install + configure + build
 #   ./setup.sh --with-torch    also install libtorch + OpenBLAS for the perf comparison (optional)
 #   ./setup.sh --with-qemu     also install qemu-user, to run the build on emulated CPUs (.ci/run)
+#   ./setup.sh --with-fuzz     also install clang-14 + libFuzzer, for the fuzz targets (.ci/fuzz)
 #   ./setup.sh --no-build      install packages only
 set -euo pipefail
 cd "$(dirname "$0")"
 
 with_torch=0
 with_qemu=0
+with_fuzz=0
 build=1
 for arg in "$@"; do
   case "$arg" in
     --with-torch) with_torch=1 ;;
     --with-qemu) with_qemu=1 ;;
+    --with-fuzz) with_fuzz=1 ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
-    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --with-qemu, --no-build)" >&2; exit 2 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --with-qemu, --with-fuzz, --no-build)" >&2; exit 2 ;;
   esac
 done
 
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libbox2d-dev libode-dev doctest-dev
-  libtomlplusplus-dev libcli11-dev libhdf5-dev libfmt-dev nlohmann-json3-dev
+  libtomlplusplus-dev libcli11-dev libhdf5-dev libfmt-dev nlohmann-json3-dev nettle-dev
   libbenchmark-dev libmujoco-dev gnuplot-nox
 )
 [ "$with_torch" = 1 ] && packages+=(libtorch-dev libopenblas-dev)
 [ "$with_qemu" = 1 ] && packages+=(qemu-user)
+[ "$with_fuzz" = 1 ] && packages+=(clang-14 libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -6,7 +6,7 @@ add_library(csro_engine STATIC ${CSRO_ENGINE_SOURCES})
 csro_target_defaults(csro_engine)
 target_link_libraries(csro_engine
   PUBLIC csro_kernels Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
-         Threads::Threads hdf5::hdf5)
+         Threads::Threads hdf5::hdf5 PkgConfig::NETTLE)
 target_include_directories(csro_engine SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 
 file(GLOB_RECURSE CSRO_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)

@@ -5,6 +5,8 @@ find_package(doctest REQUIRED)
 include(doctest)
 
 file(GLOB_RECURSE CSRO_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
+# tests/fuzz/ holds libFuzzer targets (each its own main), built only with CSRO_FUZZ
+list(FILTER CSRO_TEST_SOURCES EXCLUDE REGEX "/tests/fuzz/")
 add_executable(csro_tests ${CSRO_TEST_SOURCES})
 csro_target_defaults(csro_tests)
 target_link_libraries(csro_tests PRIVATE csro_app doctest::doctest)

@@ -1,8 +1,8 @@
 // Content hashes for durability and determinism checks.
 //
 // FNV-1a 64 is the checkpoint checksum: cheap, and every single-byte change alters it (each step
-// is a bijection of the state). SHA-256 (FIPS 180-4, written out in hash.cpp) names a file's
-// bytes in determinism tests and run manifests, where a collision-resistant digest is wanted.
+// is a bijection of the state). SHA-256 (Nettle) names a file's bytes in determinism tests, the
+// datasets' checksum and results.json's digests, where a collision-resistant digest is wanted.
 #pragma once
 
 #include <array>
@@ -12,6 +12,8 @@
 #include <span>
 #include <string>
 
+#include <nettle/sha2.h>
+
 namespace csro {
 
 inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ull;
@@ -20,7 +22,7 @@ inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ull;
 std::uint64_t fnv1a64(std::span<const std::byte> bytes,
                       std::uint64_t state = kFnv1a64Offset) noexcept;
 
-// Incremental SHA-256.
+// Incremental SHA-256: Nettle's (Debian nettle-dev), the library the project uses for hashes.
 class Sha256 {
  public:
   Sha256() noexcept;
@@ -29,12 +31,7 @@ class Sha256 {
   std::array<std::uint8_t, 32> finish() noexcept;
 
  private:
-  void compress(const std::uint8_t* block) noexcept;
-
-  std::array<std::uint32_t, 8> h_;
-  std::array<std::uint8_t, 64> block_;
-  std::size_t used_ = 0;     // bytes waiting in block_
-  std::uint64_t total_ = 0;  // message length in bytes
+  sha256_ctx ctx_;
 };
 
 // Lowercase hex of the SHA-256 of bytes.

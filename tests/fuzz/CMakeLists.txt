@@ -1,0 +1,15 @@
+# libFuzzer targets for the engine's input parsers (tests/fuzz/README.md). Added by the top level
+# only with CSRO_FUZZ=ON, which has already instrumented csro_engine and csro_kernels.
+#   cmake --build build-fuzz --target csro_fuzz     builds every target (and only what they need)
+set(CSRO_FUZZ_TARGETS config dataset checkpoint report)
+add_custom_target(csro_fuzz)
+foreach(name IN LISTS CSRO_FUZZ_TARGETS)
+  set(target fuzz_${name})
+  add_executable(${target} fuzz_${name}.cpp)
+  csro_target_defaults(${target})
+  target_compile_options(${target} PRIVATE ${CSRO_FUZZ_FLAGS})
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${target} PRIVATE csro_engine)
+  target_compile_definitions(${target} PRIVATE CSRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(csro_fuzz ${target})
+endforeach()
