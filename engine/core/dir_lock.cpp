@@ -1,14 +1,17 @@
 #include "engine/core/dir_lock.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <system_error>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -17,13 +20,23 @@
 namespace csro {
 namespace {
 
-// what the holder wrote ("pid 123: csro run x.toml"), or a note when it has not written yet
+bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+// what the holder wrote ("pid 123: csro run x.toml"). A holder that has just taken the lock writes
+// its line within microseconds, over the last holder's: an empty file, or the line of a process
+// that is gone, is read again for up to 100 ms.
 std::string read_holder(int fd) {
-  char buf[512];
-  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
-  std::string s = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\0')) s.pop_back();
-  return s.empty() ? std::string("a process that has not yet written its pid") : s;
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    char buf[512];
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    const std::string s = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+    long pid = 0;
+    const auto end = s.find('\n');
+    if (end != std::string::npos && std::sscanf(s.c_str(), "pid %ld:", &pid) == 1 && process_alive(pid))
+      return s.substr(0, end);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return "a process that has not written its pid";
 }
 
 [[noreturn]] void fail(const std::filesystem::path& file, const std::string& what, int err) {
@@ -74,9 +87,10 @@ DirLock::DirLock(const std::filesystem::path& dir, const std::string& purpose, W
     }
   }
   // ours now: record who holds it (best effort; the lock itself is what protects)
+  // written over the old holder's line, then cut to length: a reader never sees an empty file
   const std::string me = fmt::format("pid {}: {}\n", ::getpid(), purpose);
-  if (::ftruncate(fd_, 0) == 0) {
-    [[maybe_unused]] const ssize_t n = ::pwrite(fd_, me.data(), me.size(), 0);
+  if (::pwrite(fd_, me.data(), me.size(), 0) == static_cast<ssize_t>(me.size())) {
+    [[maybe_unused]] const int rc = ::ftruncate(fd_, static_cast<off_t>(me.size()));
   }
 }
 

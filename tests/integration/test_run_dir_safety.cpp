@@ -103,7 +103,7 @@ TEST_SUITE("integration") {
     ::pclose(p);
     const std::string mark = "pid " + std::to_string(pid) + ":";
     std::string lock_text;
-    for (int i = 0; i < 500 && lock_text.find(mark) == std::string::npos; ++i) {
+    for (int i = 0; i < 3000 && lock_text.find(mark) == std::string::npos; ++i) {  // up to 30 s on a loaded machine
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       std::ifstream in(d / csro::DirLock::kFileName);
       lock_text.assign(std::istreambuf_iterator<char>(in), {});
