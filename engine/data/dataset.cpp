@@ -347,9 +347,7 @@ std::pair<std::string, std::uint64_t> digest_after_seal(const std::string& file,
   const bool failed = std::ferror(f) != 0;
   std::fclose(f);
   if (failed) fail(file, {}, fmt::format("read error on '{}'", path), {}, {}, 1);
-  std::string hex;
-  for (std::uint8_t b : h.finish()) hex += fmt::format("{:02x}", b);
-  return {hex, size};
+  return {to_hex(h.finish()), size};
 }
 
 std::string seal_text(const std::string& sha, std::uint64_t size) {
@@ -503,9 +501,7 @@ std::string dataset_checksum(const DatasetInfo& info, const TransitionArrays& d)
   put("obs_dim", &info.obs_dim, sizeof info.obs_dim);
   put("act_dim", &info.act_dim, sizeof info.act_dim);
   put("config_hash", info.config_hash.data(), info.config_hash.size());
-  std::string hex = "sha256:";
-  for (std::uint8_t b : h.finish()) hex += fmt::format("{:02x}", b);
-  return hex;
+  return "sha256:" + to_hex(h.finish());
 }
 
 DatasetInfo read_info(hid_t fid, const std::string& file) {

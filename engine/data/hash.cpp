@@ -61,7 +61,6 @@ std::array<std::uint8_t, 32> Sha256::finish() noexcept {
   return out;
 }
 
-namespace {
 std::string to_hex(const std::array<std::uint8_t, 32>& digest) {
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string s(64, '0');
@@ -71,7 +70,6 @@ std::string to_hex(const std::array<std::uint8_t, 32>& digest) {
   }
   return s;
 }
-}  // namespace
 
 std::string sha256_hex(std::span<const std::byte> bytes) {
   Sha256 h;

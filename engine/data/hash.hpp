@@ -34,6 +34,8 @@ class Sha256 {
   sha256_ctx ctx_;
 };
 
+// Lowercase hex of a SHA-256 digest.
+std::string to_hex(const std::array<std::uint8_t, 32>& digest);
 // Lowercase hex of the SHA-256 of bytes.
 std::string sha256_hex(std::span<const std::byte> bytes);
 // Lowercase hex of the SHA-256 of a file's contents; throws csro::Error naming the path when it
