@@ -31,6 +31,7 @@ packages=(
   libeigen3-dev libbox2d-dev libode-dev doctest-dev
   libtomlplusplus-dev libcli11-dev libhdf5-dev libfmt-dev nlohmann-json3-dev nettle-dev
   libbenchmark-dev libmujoco-dev gnuplot-nox
+  libopenmpi-dev openmpi-bin  # MPI scale-out (optional at build time; CMake's CSRO_WITH_MPI)
 )
 [ "$with_torch" = 1 ] && packages+=(libtorch-dev libopenblas-dev)
 [ "$with_qemu" = 1 ] && packages+=(qemu-user)

@@ -1,11 +1,20 @@
 # csro_engine: everything that learns (memory, RNG, threads, config, nn, trainers, data, eval).
 # csro_app: the CLI's subcommands; the only place that knows every environment and algorithm.
+# csro_dist: the processes of a command (engine/dist/), the only code that sees MPI's headers.
+add_library(csro_dist STATIC dist/world.cpp dist/work_queue.cpp)
+csro_target_defaults(csro_dist)
+target_link_libraries(csro_dist PUBLIC fmt::fmt Threads::Threads)
+target_compile_definitions(csro_dist PRIVATE CSRO_HAVE_MPI=${CSRO_HAVE_MPI})
+if(CSRO_HAVE_MPI)
+  target_link_libraries(csro_dist PRIVATE MPI::MPI_C)
+endif()
+
 file(GLOB_RECURSE CSRO_ENGINE_SOURCES CONFIGURE_DEPENDS *.cpp)
-list(FILTER CSRO_ENGINE_SOURCES EXCLUDE REGEX "/engine/app/")
+list(FILTER CSRO_ENGINE_SOURCES EXCLUDE REGEX "/engine/(app|dist)/")
 add_library(csro_engine STATIC ${CSRO_ENGINE_SOURCES})
 csro_target_defaults(csro_engine)
 target_link_libraries(csro_engine
-  PUBLIC csro_kernels Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  PUBLIC csro_dist csro_kernels Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
          Threads::Threads hdf5::hdf5 PkgConfig::NETTLE)
 target_include_directories(csro_engine SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 

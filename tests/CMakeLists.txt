@@ -11,7 +11,9 @@ add_executable(csro_tests ${CSRO_TEST_SOURCES})
 csro_target_defaults(csro_tests)
 target_link_libraries(csro_tests PRIVATE csro_app doctest::doctest)
 target_compile_definitions(csro_tests PRIVATE
-  CSRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSRO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  CSRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSRO_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  # the launcher of the MPI tests ("" in a build without MPI: they skip)
+  CSRO_MPIEXEC="$<IF:${CSRO_HAVE_MPI},${MPIEXEC_EXECUTABLE},>")
 doctest_discover_tests(csro_tests ADD_LABELS 1 WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 # the CLI and integration tests run the csro binary: build it first
 add_dependencies(csro_tests csro)

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "engine/app/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/dist/world.hpp"
 #include "kernels/kernels.hpp"
 
 namespace csro::app {
@@ -20,8 +22,13 @@ std::string one_line(std::string s) {
   return s;
 }
 
+// In an MPI job every rank's stderr reaches one terminal: the prefix says whose line it is.
+std::string prefix() {
+  return dist::distributed() ? fmt::format("csro[rank {}]", dist::world().rank) : std::string("csro");
+}
+
 void print_error(const std::string& message) {
-  std::fprintf(stderr, "csro: error: %s\n", one_line(message).c_str());
+  std::fprintf(stderr, "%s: error: %s\n", prefix().c_str(), one_line(message).c_str());
 }
 
 [[noreturn]] void usage_error(std::string message, std::string expected, std::string found) {
@@ -154,20 +161,47 @@ void Globals::reject_config_options(std::string_view command) const {
                   "", "");
 }
 
-int main(int argc, char** argv) {
+namespace {
+
+// The exit code of an error that ends this rank; in an MPI job, the whole job when the other
+// ranks might be waiting for this one in a collective (engine/dist/world.hpp, "Failures").
+int fail(const std::string& message, int code) {
+  print_error(message);
+  if (!dist::exit_is_safe()) {
+    std::fflush(stderr);
+    dist::abort_job(code);
+  }
+  return code;
+}
+
+int run_guarded(int argc, char** argv) {
   // nothing thrown below reaches the user as an uncaught exception
   try {
     return run(argc, argv);
-  } catch (const Error& e) {
-    print_error(format_error(e.info()));
+  } catch (const dist::Stopped& e) {
+    // another rank failed and reported it; one note from rank 0 says where
+    if (dist::is_root()) std::fprintf(stderr, "%s: %s\n", prefix().c_str(), e.what());
     return e.exit_code();
+  } catch (const Error& e) {
+    return fail(format_error(e.info()), e.exit_code());
+  } catch (const std::exception& e) {
+    return fail(e.what(), 1);
+  } catch (...) {
+    return fail("unknown exception", 1);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::optional<dist::Session> session;
+  try {
+    session.emplace(argc, argv);
   } catch (const std::exception& e) {
     print_error(e.what());
-    return 1;
-  } catch (...) {
-    print_error("unknown exception");
-    return 1;
+    return 2;
   }
+  return run_guarded(argc, argv);
 }
 
 }  // namespace csro::app

@@ -4,15 +4,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 #include <span>
 #include <string>
@@ -27,6 +25,8 @@
 #include "engine/core/json_text.hpp"
 #include "engine/core/text_file.hpp"
 #include "engine/data/hash.hpp"
+#include "engine/dist/work_queue.hpp"
+#include "engine/dist/world.hpp"
 #include "engine/pipeline/meta_run.hpp"
 #include "envs/registry.hpp"
 
@@ -34,6 +34,11 @@ namespace csro::app {
 namespace {
 
 namespace fs = std::filesystem;
+
+// What a lock holder adds to its line in an MPI job, so a refused second process sees it.
+std::string job_note(bool spread) {
+  return spread ? fmt::format(" (rank 0 of an MPI job of {} ranks)", dist::world().size) : std::string();
+}
 
 // A run directory belongs to one config: refuse to mix outputs of two. Only reads.
 void check_run_dir_owner(const config::Config& cfg, const fs::path& dir) {
@@ -86,46 +91,82 @@ void print_results_table(const nlohmann::json& r, const fs::path& results_file, 
                .message = fmt::format("a key is missing or of the wrong type ({})", e.what())});
 }
 
+// In an MPI job every rank must see rank 0's directory (a shared filesystem): each compares the
+// lock file rank 0 has just written with what rank 0 read back from it.
+void check_dir_is_shared(const fs::path& dir) {
+  if (!dist::distributed()) return;
+  const fs::path lock_file = dir / DirLock::kFileName;
+  auto read = [&] {
+    std::ifstream in(lock_file, std::ios::binary);
+    return in ? std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()) : std::string();
+  };
+  const std::string on_root = dist::broadcast(dist::is_root() ? read() : std::string());
+  dist::check_on_every_rank([&] {
+    if (read() != on_root)
+      throw Error({.file = lock_file.string(),
+                   .expected = "the lock file rank 0 wrote (the output directory on a filesystem every rank shares)",
+                   .found = fmt::format("another file or none on rank {}", dist::world().rank),
+                   .message = "this rank does not see rank 0's output directory; see README \"More than one machine\"",
+                   .exit_code = 1});
+  });
+}
+
 // interactive: progress bars and the final table (off for the parallel jobs of a sweep).
+// reach: all_ranks when this is the whole command of an MPI job (rank 0 claims the directory and
+// trains; every rank collects), this_process for one unit of a sweep.
 template <class E>
 int run_pipeline(const config::Config& cfg, const std::string& file, const fs::path& dir, DirLock::Wait wait,
-                 bool interactive = true) {
+                 dist::Reach reach, bool interactive = true) {
   using D = typename LearnerDims<E>::type;
   ThreadPool pool(cfg.util.threads);
   // every config check before anything is written or any long work starts
   collect::check_config_for<E>(cfg);
   meta::Trainer<D>::check_config(cfg, file);
-  const DirLock lock(dir, "csro run " + file, wait);
-  check_run_dir_owner(cfg, dir);
-
-  // results.json is written last, so its presence means this run (check_run_dir_owner checked
-  // the config) finished: report it as it is and write nothing (the directory may be read-only
-  // by now). Re-running would only rewrite its wall times with those of this no-op invocation.
+  const bool spread = reach == dist::Reach::all_ranks && dist::distributed();
+  std::optional<DirLock> lock;
   const fs::path results_file = dir / "results.json";
-  if (fs::exists(results_file)) {
-    const nlohmann::json results = read_results_json(results_file);
-    // a results.json copied in from another run must not be reported as this config's
-    const std::string expected_hash = config::hash_hex(cfg);
-    const auto stored = results.find("config_hash");
-    if (stored == results.end() || !stored->is_string() || stored->get<std::string>() != expected_hash)
-      throw Error({.file = results_file.string(),
-                   .key = "config_hash",
-                   .expected = fmt::format("{} (the hash of {})", expected_hash, file),
-                   .found = stored == results.end() ? std::string("nothing") : stored->dump(),
-                   .message = "this results.json is not of this config's run"});
-    std::fprintf(stderr, "csro: run %s in %s finished before; nothing to do\n", file.c_str(), dir.string().c_str());
-    if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
-    return 0;
-  }
-  prepare_run_dir(cfg, dir);
+  // rank 0 claims the directory; "finished" when results.json says the run is done
+  auto claim = [&]() -> std::string {
+    lock.emplace(dir, "csro run " + file + job_note(spread), wait);
+    check_run_dir_owner(cfg, dir);
+    // results.json is written last, so its presence means this run (check_run_dir_owner checked
+    // the config) finished: report it as it is and write nothing (the directory may be read-only
+    // by now). Re-running would only rewrite its wall times with those of this no-op invocation.
+    if (fs::exists(results_file)) {
+      const nlohmann::json results = read_results_json(results_file);
+      // a results.json copied in from another run must not be reported as this config's
+      const std::string expected_hash = config::hash_hex(cfg);
+      const auto stored = results.find("config_hash");
+      if (stored == results.end() || !stored->is_string() || stored->get<std::string>() != expected_hash)
+        throw Error({.file = results_file.string(),
+                     .key = "config_hash",
+                     .expected = fmt::format("{} (the hash of {})", expected_hash, file),
+                     .found = stored == results.end() ? std::string("nothing") : stored->dump(),
+                     .message = "this results.json is not of this config's run"});
+      std::fprintf(stderr, "csro: run %s in %s finished before; nothing to do\n", file.c_str(), dir.string().c_str());
+      if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
+      return "finished";
+    }
+    prepare_run_dir(cfg, dir);
+    return "";
+  };
+  const std::string state = spread ? dist::decide_on_root(claim) : claim();
+  if (spread) check_dir_is_shared(dir);
+  if (state == "finished") return 0;
 
-  std::fprintf(stderr, "csro: run %s (%s, %s, seed %lld) in %s\n", file.c_str(), std::string(E::kName).c_str(),
-               cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed), dir.string().c_str());
+  if (dist::is_root() || !spread)
+    std::fprintf(stderr, "csro: run %s (%s, %s, seed %lld) in %s\n", file.c_str(), std::string(E::kName).c_str(),
+                 cfg.algo.name.c_str(), static_cast<long long>(cfg.util.seed), dir.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
   collect::Options copt;
   copt.progress = interactive;
+  copt.reach = reach;
   const collect::Result collected = collect::collect<E>(cfg, pool, dir, copt);
   const auto t1 = std::chrono::steady_clock::now();
+  if (spread) {
+    dist::collectives_done();
+    if (!dist::is_root()) return 0;  // rank 0 trains; the others wait for it in dist::Session
+  }
   std::fprintf(stderr, "csro: collect done: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates\n",
                collected.timing.size(), collected.skipped.size(),
                std::chrono::duration<double>(t1 - t0).count(), collected.update_gflops());
@@ -191,20 +232,29 @@ void visit_env(const config::Config& cfg, const std::string& file, F&& f) {
                  .found = "\"" + cfg.env.backend + "\""});
 }
 
-// `csro collect`: only the first stage, e.g. to share one collection between algorithms.
+// `csro collect`: only the first stage, e.g. to share one collection between algorithms. Under
+// mpirun the tasks are spread over the ranks; rank 0 claims the directory and writes the logs.
 template <class E>
 int collect_only(const config::Config& cfg, const std::string& file, const fs::path& dir, DirLock::Wait wait) {
   ThreadPool pool(cfg.util.threads);
   collect::check_config_for<E>(cfg);  // before anything is written
-  const DirLock lock(dir, "csro collect " + file, wait);
-  check_run_dir_owner(cfg, dir);
-  prepare_run_dir(cfg, dir);
+  std::optional<DirLock> lock;
+  dist::decide_on_root([&] {
+    lock.emplace(dir, "csro collect " + file + job_note(dist::distributed()), wait);
+    check_run_dir_owner(cfg, dir);
+    prepare_run_dir(cfg, dir);
+    return std::string();
+  });
+  check_dir_is_shared(dir);
   const auto t0 = std::chrono::steady_clock::now();
-  const collect::Result collected = collect::collect<E>(cfg, pool, dir, collect::Options{});
-  std::printf("collect: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates; datasets in %s\n",
-              collected.timing.size(), collected.skipped.size(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), collected.update_gflops(),
-              collect::dataset_dir(cfg, dir).string().c_str());
+  collect::Options copt;
+  copt.reach = dist::Reach::all_ranks;
+  const collect::Result collected = collect::collect<E>(cfg, pool, dir, copt);
+  if (dist::is_root())
+    std::printf("collect: %zu tasks collected, %zu found complete, %.1f s, %.1f GFLOP/s per core in updates; datasets in %s\n",
+                collected.timing.size(), collected.skipped.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), collected.update_gflops(),
+                collect::dataset_dir(cfg, dir).string().c_str());
   return 0;
 }
 
@@ -269,47 +319,54 @@ int sweep(std::vector<config::Config> configs, const std::string& file, const fs
     pairs.push_back({std::move(c), dir});
   }
 
-  std::fprintf(stderr, "csro: sweep %s: %zu runs (%zu algos x %zu seeds), %d at a time with %d threads each, in %s\n",
-               file.c_str(), pairs.size(), algos.size(), seeds.size(), jobs, per_job, root.string().c_str());
+  const bool spread = dist::distributed();
+  if (dist::is_root())
+    std::fprintf(stderr, "csro: sweep %s: %zu runs (%zu algos x %zu seeds), %d at a time with %d threads each%s, in %s\n",
+                 file.c_str(), pairs.size(), algos.size(), seeds.size(), jobs, per_job,
+                 spread ? fmt::format(" on each of {} ranks", dist::world().size).c_str() : "", root.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
-  const DirLock root_lock(root, "csro sweep " + file, wait);
+  std::optional<DirLock> root_lock;
+  dist::decide_on_root([&] {
+    root_lock.emplace(root, "csro sweep " + file + job_note(spread), wait);
+    return std::string();
+  });
+  check_dir_is_shared(root);
   {
     ThreadPool pool(threads);  // collect() locks and cleans the shared collection itself
-    const collect::Result c = collect::collect<E>(pairs.front().cfg, pool, root, collect::Options{});
-    std::fprintf(stderr, "csro: sweep collect done: %zu tasks collected, %zu found complete, %.1f s\n", c.timing.size(),
-                 c.skipped.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    collect::Options copt;
+    copt.reach = dist::Reach::all_ranks;
+    const collect::Result c = collect::collect<E>(pairs.front().cfg, pool, root, copt);
+    if (dist::is_root())
+      std::fprintf(stderr, "csro: sweep collect done: %zu tasks collected, %zu found complete, %.1f s\n",
+                   c.timing.size(), c.skipped.size(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
 
-  // the runs, `jobs` at a time; the first error stops handing out new runs and is rethrown
-  std::atomic<std::size_t> next{0}, finished{0};
-  std::mutex report;
-  std::exception_ptr error;
+  // the runs, `jobs` at a time on each rank, handed out by rank 0; the first error stops the
+  // handing out (run_units)
   const auto t1 = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < pairs.size();) {
-      {
-        std::lock_guard lock(report);
-        if (error) return;
-      }
-      try {
-        run_pipeline<E>(pairs[i].cfg, file, pairs[i].dir, wait, jobs == 1);
-      } catch (...) {
-        std::lock_guard lock(report);
-        if (!error) error = std::current_exception();
-        return;
-      }
-      std::lock_guard lock(report);
-      const std::size_t done = ++finished;
-      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      std::fprintf(stderr, "csro: sweep %zu/%zu runs done (%s seed %lld), %.0f s, eta %.0f s\n", done, pairs.size(),
-                   pairs[i].cfg.algo.name.c_str(), static_cast<long long>(pairs[i].cfg.util.seed), spent,
-                   spent / static_cast<double>(done) * static_cast<double>(pairs.size() - done));
-    }
-  };
-  std::vector<std::thread> workers;
-  for (int j = 0; j < jobs; ++j) workers.emplace_back(worker);
-  for (auto& t : workers) t.join();
-  if (error) std::rethrow_exception(error);
+  const dist::Job job{
+      .units = pairs.size(),
+      .work = [&](std::size_t i) {
+        run_pipeline<E>(pairs[i].cfg, file, pairs[i].dir, wait, dist::Reach::this_process, jobs == 1 && !spread);
+        return std::string();
+      },
+      .name = [&](std::size_t i) {
+        return fmt::format("{} seed {}", pairs[i].cfg.algo.name, pairs[i].cfg.util.seed);
+      },
+      .on_done = [&](const dist::UnitRecord& r, std::size_t done) {
+        const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        std::fprintf(stderr, "csro: sweep %zu/%zu runs done (%s seed %lld%s), %.0f s, eta %.0f s\n", done,
+                     pairs.size(), pairs[r.unit].cfg.algo.name.c_str(),
+                     static_cast<long long>(pairs[r.unit].cfg.util.seed),
+                     spread ? fmt::format(" on rank {}", r.rank).c_str() : "", spent,
+                     spent / static_cast<double>(done) * static_cast<double>(pairs.size() - done));
+      }};
+  ThreadPool job_pool(jobs);
+  const std::vector<dist::UnitRecord> records = dist::run_units(job, job_pool, dist::Reach::all_ranks);
+  dist::collectives_done();
+  if (!dist::is_root()) return 0;
+  if (spread) write_file_atomic(root / "mpi_assignment.csv", dist::assignment_csv(job, records));
 
   // sweep.csv and the table: final test return per run, then mean and std over seeds per algo
   std::string csv = "algo,seed,np_online,offline,prior,wall_seconds\n";
@@ -355,6 +412,19 @@ void check_runnable(const config::Config& cfg, const std::string& file) {
   });
 }
 
+namespace {
+// The config of a pipeline command, every check made on every rank before anything is written
+// (in an MPI job one error is printed, by the lowest rank that has it).
+config::Config resolve_and_check(const Globals& globals, const std::string& file) {
+  config::Config cfg;
+  dist::check_on_every_rank([&] {
+    cfg = globals.resolve_config(file);
+    check_runnable(cfg, file);
+  });
+  return cfg;
+}
+}  // namespace
+
 // Registers `run`, `collect` and `sweep` (the pipeline commands share the run-directory rules).
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out) {
   auto* cmd = root.add_subcommand(
@@ -364,10 +434,11 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
   auto file = std::make_shared<std::string>("configs/point_robot_quick.toml");
   cmd->add_option("config", *file, "config file (default: configs/point_robot_quick.toml)");
   out.push_back({cmd, [&globals, file]() -> int {
-                   const config::Config cfg = globals.resolve_config(*file);
+                   const config::Config cfg = resolve_and_check(globals, *file);
                    int rc = 2;
                    visit_env(cfg, *file, [&]<class E>(std::type_identity<E>) {
-                     rc = run_pipeline<E>(cfg, *file, run_dir_of(globals, cfg, *file), globals.lock_wait());
+                     rc = run_pipeline<E>(cfg, *file, run_dir_of(globals, cfg, *file), globals.lock_wait(),
+                                          dist::Reach::all_ranks);
                    });
                    return rc;
                  }});
@@ -378,7 +449,11 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
   auto cfile = std::make_shared<std::string>();
   col->add_option("config", *cfile, "config file")->required();
   out.push_back({col, [&globals, cfile]() -> int {
-                   const config::Config cfg = globals.resolve_config(*cfile);
+                   config::Config cfg;
+                   dist::check_on_every_rank([&] {
+                     cfg = globals.resolve_config(*cfile);
+                     visit_env(cfg, *cfile, [&]<class E>(std::type_identity<E>) { collect::check_config_for<E>(cfg); });
+                   });
                    int rc = 2;
                    visit_env(cfg, *cfile, [&]<class E>(std::type_identity<E>) {
                      rc = collect_only<E>(cfg, *cfile, run_dir_of(globals, cfg, *cfile), globals.lock_wait());
@@ -402,19 +477,24 @@ void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out
   sw->add_option("--jobs", args->jobs, "runs at a time; --threads are split between them (default 1)")
       ->check(CLI::Range(1, 64));
   out.push_back({sw, [&globals, args]() -> int {
-                   if (globals.seed_opt != nullptr && globals.seed_opt->count() > 0)
-                     throw Error({.key = "--seed", .expected = "--seeds with sweep", .found = "--seed"});
-                   const auto seeds = parse_seeds(args->seeds);
-                   const auto algos = parse_algos(args->algos);
-                   // each run's config exactly as `csro run --seed S --set algo.name=A` resolves it
+                   std::vector<std::int64_t> seeds;
+                   std::vector<std::string> algos;
                    std::vector<config::Config> configs;
-                   for (const std::string& algo : algos)
-                     for (std::int64_t seed : seeds) {
-                       Globals g = globals;
-                       g.sets.push_back("algo.name=" + algo);
-                       g.sets.push_back(fmt::format("util.seed={}", seed));
-                       configs.push_back(g.resolve_config(args->file));
-                     }
+                   dist::check_on_every_rank([&] {
+                     if (globals.seed_opt != nullptr && globals.seed_opt->count() > 0)
+                       throw Error({.key = "--seed", .expected = "--seeds with sweep", .found = "--seed"});
+                     seeds = parse_seeds(args->seeds);
+                     algos = parse_algos(args->algos);
+                     // each run's config exactly as `csro run --seed S --set algo.name=A` resolves it
+                     for (const std::string& algo : algos)
+                       for (std::int64_t seed : seeds) {
+                         Globals g = globals;
+                         g.sets.push_back("algo.name=" + algo);
+                         g.sets.push_back(fmt::format("util.seed={}", seed));
+                         configs.push_back(g.resolve_config(args->file));
+                         check_runnable(configs.back(), args->file);
+                       }
+                   });
                    const config::Config& cfg = configs.front();
                    const bool out_given = globals.out_opt != nullptr && globals.out_opt->count() > 0;
                    const fs::path sweep_dir = out_given ? fs::path(cfg.util.out_dir)

@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/fatal.hpp"
 
 namespace csro::collect {
 
@@ -151,12 +154,66 @@ bool task_done(const config::Config& cfg, const fs::path& run_dir, int task,
 
 namespace {
 
+bool file_has_bytes(const fs::path& path, const std::string& bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  const std::string found((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return found == bytes;
+}
+
 std::string row_line(const EvalRow& r) {
   return fmt::format("{},{},{},{},{}\n", r.task, r.label, r.step, r.det_return,
                      r.sample_return_mean);
 }
 
 }  // namespace
+
+std::vector<int> requested_tasks(const config::Config& cfg, const std::vector<int>& requested) {
+  const int n = cfg.env.n_tasks;
+  std::vector<int> tasks = requested;
+  if (tasks.empty())
+    for (int t = 0; t < n; ++t) tasks.push_back(t);
+  std::sort(tasks.begin(), tasks.end());
+  tasks.erase(std::unique(tasks.begin(), tasks.end()), tasks.end());
+  for (int t : tasks)
+    if (t < 0 || t >= n) {
+      ErrorInfo info;
+      info.key = "tasks";
+      info.expected = "task indices in [0, env.n_tasks = " + std::to_string(n) + ")";
+      info.found = std::to_string(t);
+      throw Error(info);
+    }
+  return tasks;
+}
+
+std::vector<int> parse_task_list(const std::string& text) {
+  std::vector<int> tasks;
+  std::istringstream in(text);
+  for (int t; in >> t;) tasks.push_back(t);
+  return tasks;
+}
+
+std::string encode_timing(const TaskTiming& t) {
+  std::string s = fmt::format("{} {} {} {} {} {} {}", t.task, t.env_steps, t.updates, t.wall_seconds,
+                              t.update_seconds, t.update_flops, t.eval_wall.size());
+  for (const auto& [label, sec] : t.eval_wall) s += fmt::format(" {} {}", label, sec);
+  return s;
+}
+
+TaskTiming decode_timing(const std::string& text) {
+  TaskTiming t;
+  std::istringstream in(text);
+  std::size_t n = 0;
+  in >> t.task >> t.env_steps >> t.updates >> t.wall_seconds >> t.update_seconds >> t.update_flops >> n;
+  for (std::size_t i = 0; i < n && in; ++i) {
+    std::int64_t label = 0;
+    double sec = 0.0;
+    in >> label >> sec;
+    t.eval_wall.emplace_back(label, sec);
+  }
+  CSRO_ASSERT(!in.fail());  // encode_timing wrote it
+  return t;
+}
 
 void write_task_log(const fs::path& path, std::span<const EvalRow> rows) {
   std::string text(kLogHeader);
@@ -208,7 +265,8 @@ std::vector<EvalRow> read_task_log(const fs::path& path, int task) {
 void write_logs(const fs::path& run_dir, const Result& result) {
   std::string text(kLogHeader);
   for (const EvalRow& r : result.rows) text += row_line(r);
-  write_file_atomic(run_dir / "collect.csv", text);
+  const fs::path log = run_dir / "collect.csv";
+  if (!result.timing.empty() || !file_has_bytes(log, text)) write_file_atomic(log, text);
 
   // wall-clock figures: not deterministic, kept apart from collect.csv; a call that collected
   // nothing keeps the figures of the one that did

@@ -34,7 +34,8 @@
 // task) (purposes "collect.init", "collect.update", "collect.replay", "collect.explore",
 // "collect.reset", "collect.eval", "collect.eval_reset"), and each agent computes on its own
 // ThreadPool(1), so every file above except collect_timing.csv has the same bytes for any
-// thread count. Tasks run in parallel on `pool` (grain 1).
+// thread count. Tasks are handed out one at a time to `pool`'s threads and, with
+// Options::reach = all_ranks under mpirun, to those of every rank (engine/dist/work_queue.hpp).
 //
 // Resume: a task whose dataset exists with this config's dataset hash (and whose task log
 // exists) is skipped; a dataset written by another config is an error naming the file, never
@@ -63,12 +64,15 @@
 
 #include "engine/collect/replay_buffer.hpp"
 #include "engine/config/config.hpp"
+#include "engine/core/atomic_file.hpp"
 #include "engine/core/dir_lock.hpp"
 #include "engine/core/progress.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/data/checkpoint.hpp"
 #include "engine/data/dataset.hpp"
+#include "engine/dist/work_queue.hpp"
+#include "engine/dist/world.hpp"
 #include "engine/rl/sac_behavior.hpp"
 #include "envs/env.hpp"
 
@@ -85,6 +89,9 @@ struct Options {
   bool progress = true;              // draw a Progress bar on progress_out
   std::FILE* progress_out = stderr;
   std::vector<int> tasks;            // the tasks to collect (a shard); empty = all env.n_tasks
+  // all_ranks: spread the tasks over the ranks of an MPI job (collective; rank 0 writes the
+  // summaries); this_process inside a unit of a larger job (a sweep's run)
+  dist::Reach reach = dist::Reach::this_process;
 };
 
 // One evaluation of one task's behaviour policy.
@@ -153,8 +160,16 @@ bool task_done(const config::Config& cfg, const std::filesystem::path& run_dir, 
                const std::string& hash);
 void write_task_log(const std::filesystem::path& path, std::span<const EvalRow> rows);
 std::vector<EvalRow> read_task_log(const std::filesystem::path& path, int task);
-// collect.csv and collect_timing.csv (atomically).
+// collect.csv and collect_timing.csv (atomically); a call that collected nothing rewrites neither
+// when collect.csv already has these rows (every run of a sweep checks the shared collection).
 void write_logs(const std::filesystem::path& run_dir, const Result& result);
+// opt.tasks sorted and unique, or every task when empty; csro::Error for one out of range.
+std::vector<int> requested_tasks(const config::Config& cfg, const std::vector<int>& tasks);
+// "3 5 " <-> {3, 5}: the task list rank 0 hands the other ranks.
+std::vector<int> parse_task_list(const std::string& text);
+// A finished task's wall-clock figures as they travel from its rank to rank 0.
+std::string encode_timing(const TaskTiming& t);
+TaskTiming decode_timing(const std::string& text);
 
 namespace detail {
 
@@ -327,69 +342,72 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
 }
 
 template <envs::Env E, int H>
-Result collect_with(const config::Config& cfg, ThreadPool& pool,
-                    const std::filesystem::path& run_dir, const Options& opt) {
+Result collect_with(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
+                    const Options& opt) {
   const auto start = std::chrono::steady_clock::now();
+  const std::filesystem::path cdir = collection_dir(cfg, run_dir);
+  const bool spread = opt.reach == dist::Reach::all_ranks && dist::distributed();
   const std::string hash = dataset_hash(cfg);
   const std::vector<std::int64_t> labels = dataset_labels(cfg);
-  const int n = cfg.env.n_tasks;
-  std::vector<int> tasks = opt.tasks;
-  if (tasks.empty())
-    for (int t = 0; t < n; ++t) tasks.push_back(t);
-  std::sort(tasks.begin(), tasks.end());
-  tasks.erase(std::unique(tasks.begin(), tasks.end()), tasks.end());
-  for (int t : tasks)
-    if (t < 0 || t >= n) {
-      ErrorInfo info;
-      info.key = "tasks";
-      info.expected = "task indices in [0, env.n_tasks = " + std::to_string(n) + ")";
-      info.found = std::to_string(t);
-      throw Error(info);
-    }
-  std::filesystem::create_directories(dataset_dir(cfg, run_dir));
-  std::filesystem::create_directories(run_dir / "behavior");
 
+  // Rank 0 (or the one process) locks a shared collection, clears its temporaries and decides
+  // which tasks remain; in an MPI job the others wait for its list.
   Result result;
-  std::vector<int> todo;
-  for (int t : tasks) {
-    if (task_done(cfg, run_dir, t, hash)) result.skipped.push_back(t);
-    else todo.push_back(t);
-  }
-  StepMeter meter(opt, static_cast<std::uint64_t>(todo.size()) *
-                           static_cast<std::uint64_t>(cfg.collect.total_steps));
-  std::vector<TaskOutput> outputs(todo.size());
-  std::vector<std::exception_ptr> errors(todo.size());
-  auto body = [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      try {
-        outputs[i] = run_task<E, H>(cfg, run_dir, todo[i], hash, labels, meter);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
+  std::unique_ptr<DirLock> shared;
+  auto plan = [&] {
+    const std::vector<int> tasks = requested_tasks(cfg, opt.tasks);
+    shared = lock_shared_collection(cfg, run_dir);
+    std::filesystem::create_directories(dataset_dir(cfg, cdir));
+    std::filesystem::create_directories(cdir / "behavior");
+    std::string todo;
+    for (int t : tasks) {
+      if (task_done(cfg, cdir, t, hash)) result.skipped.push_back(t);
+      else todo += std::to_string(t) + " ";
     }
+    return todo;
   };
-  pool.parallel_for(todo.size(), 1, body);
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);  // the lowest failing task, whatever the thread count
+  const std::vector<int> todo = parse_task_list(spread ? dist::decide_on_root(plan) : plan());
 
-  std::vector<std::vector<EvalRow>> per_task(static_cast<std::size_t>(n));
-  for (int t : result.skipped) per_task[static_cast<std::size_t>(t)] =
-      read_task_log(task_log_path(run_dir, t), t);
-  for (TaskOutput& o : outputs) {
-    per_task[static_cast<std::size_t>(o.timing.task)] = std::move(o.rows);
-    result.env_steps += o.timing.env_steps;
-    result.updates += o.timing.updates;
-    result.update_seconds += o.timing.update_seconds;
-    result.update_flops += o.timing.update_flops;
-    result.timing.push_back(std::move(o.timing));
-  }
-  for (auto& rows : per_task)
-    for (EvalRow& r : rows) result.rows.push_back(r);
-  result.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_logs(run_dir, result);
-  meter.finish(todo.empty() ? "all tasks already collected"
-                            : "update " + std::to_string(result.update_gflops()) + " GFLOP/s");
+  // one bar on rank 0: by env step here, by finished task in an MPI job (a rank sees its own steps)
+  const auto steps_per_task = static_cast<std::uint64_t>(cfg.collect.total_steps);
+  const auto total_steps = static_cast<std::uint64_t>(todo.size()) * steps_per_task;
+  Options quiet = opt;
+  quiet.progress = false;
+  StepMeter step_meter(spread ? quiet : opt, total_steps);
+  StepMeter task_meter(spread && dist::is_root() ? opt : quiet, total_steps);
+  const dist::Job job{
+      .units = todo.size(),
+      .work = [&](std::size_t i) {
+        return encode_timing(run_task<E, H>(cfg, cdir, todo[i], hash, labels, step_meter).timing);
+      },
+      .name = [&](std::size_t i) { return "task " + std::to_string(todo[i]); },
+      .on_done = [&](const dist::UnitRecord&, std::size_t) { task_meter.add(steps_per_task); }};
+  const std::vector<dist::UnitRecord> records = dist::run_units(job, pool, opt.reach);
+
+  // rank 0 gathers the task logs (from whichever rank wrote them) and writes the summaries
+  auto summarise = [&] {
+    for (int t : requested_tasks(cfg, opt.tasks))
+      for (const EvalRow& r : read_task_log(task_log_path(cdir, t), t)) result.rows.push_back(r);
+    for (const dist::UnitRecord& r : records) {
+      TaskTiming k = decode_timing(r.payload);
+      result.env_steps += k.env_steps;
+      result.updates += k.updates;
+      result.update_seconds += k.update_seconds;
+      result.update_flops += k.update_flops;
+      result.timing.push_back(std::move(k));
+    }
+    result.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_logs(cdir, result);
+    if (spread) write_file_atomic(cdir / "mpi_assignment.csv", dist::assignment_csv(job, records));
+    return std::string();
+  };
+  if (spread) dist::decide_on_root(summarise);
+  else summarise();
+  const std::string note = todo.empty() ? "all tasks already collected"
+                                        : "update " + std::to_string(result.update_gflops()) + " GFLOP/s";
+  step_meter.finish(note);
+  task_meter.finish(note);
   return result;
 }
 
@@ -432,9 +450,8 @@ template <envs::Env E>
 Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
                const Options& opt = {}) {
   check_config_for<E>(cfg);
-  const std::unique_ptr<DirLock> shared = lock_shared_collection(cfg, run_dir);
   return detail::dispatch_hidden<E>(
-      cfg, pool, collection_dir(cfg, run_dir), opt,
+      cfg, pool, run_dir, opt,
       std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});
 }
 

@@ -58,9 +58,9 @@ inline std::vector<std::pair<std::string, std::string>> fingerprint(const fs::pa
     const std::string rel = fs::relative(f, dir).string();
     // wall-clock files and results.json (it carries wall time) are excluded; config.toml also
     // records util.threads and util.out_dir, which differ on purpose, so only its hash line counts
-    if (rel.find("timing") != std::string::npos || rel == "results.json") continue;
+    if (rel.find("timing") != std::string::npos || fs::path(rel).filename() == "results.json") continue;
     if (fs::path(rel).filename() == "csro.lock") continue;  // the holder's pid, not an output
-    if (rel == "config.toml") {
+    if (fs::path(rel).filename() == "config.toml") {  // a sweep's runs have theirs one level down
       std::ifstream in(f);
       std::string hash_line;
       std::getline(in, hash_line);
