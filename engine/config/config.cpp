@@ -12,6 +12,7 @@
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/fnv.hpp"
 #include "engine/core/text_file.hpp"
 
 namespace csro::config {
@@ -538,15 +539,6 @@ std::string to_toml(const Config& config) {
 
 std::string to_resolved_toml(const Config& config) {
   return fmt::format("# csro resolved config, hash {}\n{}", hash_hex(config), to_toml(config));
-}
-
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const char ch : bytes) {
-    h ^= static_cast<unsigned char>(ch);
-    h *= 0x100000001b3ull;
-  }
-  return h;
 }
 
 std::uint64_t hash(const Config& config, std::span<const std::string_view> tables) {

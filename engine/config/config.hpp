@@ -54,7 +54,6 @@ std::string to_resolved_toml(const Config& config);
 
 // FNV-1a 64 of the canonical TOML of the fields that change results (Hash::yes in schema.hpp);
 // `tables` restricts it (e.g. {"env", "collect", "data"} for a dataset), empty = every table.
-std::uint64_t fnv1a64(std::string_view bytes);
 std::uint64_t hash(const Config& config, std::span<const std::string_view> tables = {});
 std::string hash_hex(const Config& config, std::span<const std::string_view> tables = {});
 

@@ -12,6 +12,12 @@ namespace csro {
 // removing the temporary; `path` itself is then left as it was.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+// The same protocol for a file that another library writes (HDF5): write it to
+// temporary_name(path), which no other thread or process uses, then commit_temporary fsyncs it,
+// renames it over `path` and fsyncs the directory. On failure it removes `tmp` and throws as above.
+std::filesystem::path temporary_name(const std::filesystem::path& path);
+void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
 // Removes the temporaries a killed writer can leave in `dir` ("<name>.tmp" and
 // "<name>.tmp.<pid>[.<n>]", not recursive), so a resumed run ends with the same files as an
 // uninterrupted one. A missing directory is fine. Returns how many were removed.

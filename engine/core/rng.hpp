@@ -13,21 +13,16 @@
 #include <cstdint>
 #include <string_view>
 
+#include "engine/core/fnv.hpp"
+
 namespace csro {
 
 // One Philox4x32-10 block: 4 output words from a 128-bit counter and a 64-bit key.
 std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> counter,
                                            std::array<std::uint32_t, 2> key) noexcept;
 
-// FNV-1a: purpose names become 64-bit stream ids at compile time.
-constexpr std::uint64_t purpose_id(std::string_view purpose) noexcept {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (char c : purpose) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
+// Purpose names become 64-bit stream ids at compile time.
+constexpr std::uint64_t purpose_id(std::string_view purpose) noexcept { return fnv1a64(purpose); }
 
 class Rng {
  public:

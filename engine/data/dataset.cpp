@@ -1,3 +1,4 @@
+#include "engine/core/atomic_file.hpp"
 #include "engine/data/dataset.hpp"
 
 #include <algorithm>
@@ -310,16 +311,6 @@ void write_float_array_attr(hid_t fid, const std::string& file, const char* name
              v.empty() ? nullptr : v.data());
 }
 
-void fsync_file(const std::string& file, const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    fail(file, {}, fmt::format("cannot fsync '{}': {}", path, std::strerror(err)), {}, {}, 1);
-  }
-  ::close(fd);
-}
-
 // ---- the seal: a whole-file digest HDF5 never parses ------------------------------------------
 
 // The first kSealBytes of a dataset file are an HDF5 user block (HDF5 and h5py skip it) holding
@@ -605,9 +596,9 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
   const std::size_t n = data.rewards.size();
   const auto s = static_cast<std::size_t>(info.obs_dim);
   const auto a = static_cast<std::size_t>(info.act_dim);
-  // unique per process: another process's temporary is never touched (cleared only under the
-  // directory's lock, by remove_stale_temporaries)
-  const std::string tmp = file + ".tmp." + std::to_string(::getpid());
+  // unique per process and call: another writer's temporary is never touched (cleared only under
+  // the directory's lock, by remove_stale_temporaries)
+  const std::string tmp = temporary_name(path).string();
 
   H5Lock lock;
   // removes the temporary on any failure, so nothing half-written survives
@@ -649,21 +640,8 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
     }
   }
   write_seal(file, tmp);
-  // durable before visible: the data, then the name, then the directory entry
-  fsync_file(file, tmp);
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) {
-    fail(file, {}, fmt::format("cannot rename '{}' into place: {}", tmp, std::strerror(errno)), {},
-         {}, 1);
-  }
-  guard.committed = true;
-  // make the rename durable; a failure here cannot un-write the file, so it is ignored (as in
-  // write_file_atomic)
-  const std::filesystem::path parent = path.parent_path().empty() ? "." : path.parent_path();
-  const int dfd = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  guard.committed = true;  // commit_temporary removes it itself on failure
+  commit_temporary(tmp, path);
 }
 
 // ---- DatasetBuilder --------------------------------------------------------------------------

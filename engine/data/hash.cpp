@@ -11,14 +11,6 @@
 
 namespace csro {
 
-std::uint64_t fnv1a64(std::span<const std::byte> bytes, std::uint64_t state) noexcept {
-  for (std::byte b : bytes) {
-    state ^= static_cast<std::uint8_t>(b);
-    state *= 0x100000001b3ull;
-  }
-  return state;
-}
-
 namespace {
 
 [[noreturn]] void fail_io(const std::filesystem::path& path, std::string message) {

@@ -14,13 +14,9 @@
 
 #include <nettle/sha2.h>
 
+#include "engine/core/fnv.hpp"
+
 namespace csro {
-
-inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ull;
-
-// FNV-1a 64 of bytes; pass a previous result as `state` to hash in pieces.
-std::uint64_t fnv1a64(std::span<const std::byte> bytes,
-                      std::uint64_t state = kFnv1a64Offset) noexcept;
 
 // Incremental SHA-256: Nettle's (Debian nettle-dev), the library the project uses for hashes.
 class Sha256 {

@@ -15,7 +15,7 @@
 #include "engine/data/dataset.hpp"
 #include "engine/data/hash.hpp"
 #include "envs/point_robot/point_robot.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace {
 

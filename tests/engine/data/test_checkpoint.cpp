@@ -12,8 +12,8 @@
 #include "engine/core/error.hpp"
 #include "engine/data/checkpoint.hpp"
 #include "engine/data/hash.hpp"
-#include "tests/engine/data/error_text.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/error_text.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using csro::Checkpoint;
 using csro::CheckpointWriter;

@@ -19,8 +19,8 @@
 #include "engine/core/rng.hpp"
 #include "engine/data/dataset.hpp"
 #include "engine/data/hash.hpp"
-#include "tests/engine/data/error_text.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/error_text.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 using csro::DatasetBuilder;
@@ -510,7 +510,7 @@ TEST_SUITE("unit") {
     csro::test::TempDir dir("ds-stale");
     const auto path = dir / "s.h5";
     csro::test::write_bytes(dir / "s.h5.tmp.999999", "half a file from a run that was killed");
-    point_builder().write(path);  // its own temporary is s.h5.tmp.<this pid>
+    point_builder().write(path);  // its own temporary is s.h5.tmp.<this pid>.<n>
     CHECK(dir.entries() == std::vector<std::string>{"s.h5", "s.h5.tmp.999999"});
     CHECK(csro::remove_stale_temporaries(dir.path()) == 1);
     CHECK(dir.entries() == std::vector<std::string>{"s.h5"});

@@ -7,8 +7,8 @@
 
 #include "engine/core/error.hpp"
 #include "engine/data/hash.hpp"
-#include "tests/engine/data/error_text.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/error_text.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace {
 std::span<const std::byte> as_bytes(const std::string& s) {

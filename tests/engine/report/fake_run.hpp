@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace csro::test {
 

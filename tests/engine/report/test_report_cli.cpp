@@ -10,7 +10,7 @@
 
 #include "tests/support/cli_run.hpp"
 
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/engine/report/fake_run.hpp"
 
 namespace fs = std::filesystem;

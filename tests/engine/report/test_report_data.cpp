@@ -14,8 +14,8 @@
 #include "engine/report/plots.hpp"
 #include "engine/report/report.hpp"
 #include "engine/report/run_data.hpp"
-#include "tests/engine/data/error_text.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/error_text.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/engine/report/fake_run.hpp"
 
 namespace fs = std::filesystem;

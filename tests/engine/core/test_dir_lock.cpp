@@ -12,8 +12,8 @@
 #include <doctest/doctest.h>
 
 #include "engine/core/dir_lock.hpp"
-#include "tests/engine/data/error_text.hpp"
-#include "tests/engine/data/temp_dir.hpp"
+#include "tests/support/error_text.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using csro::DirLock;
 using csro::test::catch_error;

@@ -9,6 +9,7 @@
 #include <doctest/doctest.h>
 
 #include "engine/config/config.hpp"
+#include "engine/core/fnv.hpp"
 #include "engine/core/error.hpp"
 
 namespace fs = std::filesystem;
@@ -362,8 +363,8 @@ TEST_SUITE("unit") {
   }
 
   TEST_CASE("config: the hash follows hashed fields only") {
-    CHECK(cfg::fnv1a64("") == 0xcbf29ce484222325ull);  // FNV-1a 64 test vectors
-    CHECK(cfg::fnv1a64("a") == 0xaf63dc4c8601ec8cull);
+    CHECK(csro::fnv1a64("") == 0xcbf29ce484222325ull);  // FNV-1a 64 test vectors
+    CHECK(csro::fnv1a64("a") == 0xaf63dc4c8601ec8cull);
     const fs::path point = kConfigs / "point_robot.toml";
     const cfg::Config base = cfg::load_file(point);
     const std::string h = cfg::hash_hex(base);
