@@ -1,6 +1,6 @@
 // The five MJCF models of the MuJoCo reference backend, written from the numbers of
-// environments.md section 3 in local coordinates (section 6), embedded so the binary needs no
-// files. models/*.xml are exports of these strings (a test keeps them equal); this is the source.
+// environments.md section 3 in local coordinates (section 6). models/*.xml are their one source,
+// embedded in the binary at build time (embed_models.cmake), so it needs no files at run time.
 #pragma once
 
 #include <string>

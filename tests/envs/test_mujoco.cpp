@@ -3,8 +3,6 @@
 // layout, rewards, task families shared with the other backends, determinism and no heap use.
 #if CSRO_HAVE_MUJOCO
 
-#include <doctest/doctest.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +11,8 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/error.hpp"
 #include "engine/core/rng.hpp"
@@ -29,7 +29,9 @@ namespace {
 using namespace csro::envs;
 namespace mj = csro::envs::mujoco;
 
-float draw_uniform(void* state) { return static_cast<csro::Rng*>(state)->uniform(); }
+float draw_uniform(void* state) {
+  return static_cast<csro::Rng*>(state)->uniform();
+}
 
 // MuJoCo allocates through mju_malloc, which operator new counting cannot see; while installed
 // this hook counts it (mju_free's default free() releases what std::malloc returned).
@@ -115,7 +117,8 @@ void check_zero_heap() {
 
 TEST_SUITE("unit") {
   TEST_CASE("mujoco models carry the spec masses and inertias") {
-    // section 3 totals: cheetah settotalmass 14, hopper 15.82, walker 23.68, ant 0.91088, humanoid 42.116
+    // section 3 totals: cheetah settotalmass 14, hopper 15.82, walker 23.68, ant 0.91088,
+    // humanoid 42.116
     const std::pair<mj::Robot, double> totals[] = {{mj::Robot::kHalfCheetah, 14.0},
                                                    {mj::Robot::kHopper, 15.82001},
                                                    {mj::Robot::kWalker2d, 23.67714},
@@ -127,8 +130,9 @@ TEST_SUITE("unit") {
       CHECK(total_mass(sim.model()) == doctest::Approx(total).epsilon(2e-5));
     }
     // per body against the planar tables (the numbers the Box2D/ODE ports are built from)
-    const std::pair<mj::Robot, const ModelSpec*> planar[] = {
-        {mj::Robot::kHalfCheetah, &kCheetah}, {mj::Robot::kHopper, &kHopper}, {mj::Robot::kWalker2d, &kWalker}};
+    const std::pair<mj::Robot, const ModelSpec*> planar[] = {{mj::Robot::kHalfCheetah, &kCheetah},
+                                                             {mj::Robot::kHopper, &kHopper},
+                                                             {mj::Robot::kWalker2d, &kWalker}};
     for (const auto& [robot, spec] : planar) {
       CAPTURE(spec->name);
       mj::Sim sim(mj::model_xml(robot), spec->name);
@@ -151,8 +155,8 @@ TEST_SUITE("unit") {
     }
   }
 
-  TEST_CASE("mujoco model files equal the embedded models") {
-    // models/*.xml are exports of models.cpp (the source); keep them in step
+  TEST_CASE("mujoco models are the bytes of models/*.xml") {
+    // embedded at build time (envs/mujoco/embed_models.cmake): a changed file is a changed model
     for (const mj::Robot robot : {mj::Robot::kHalfCheetah, mj::Robot::kHopper, mj::Robot::kWalker2d,
                                   mj::Robot::kAnt, mj::Robot::kHumanoid}) {
       const std::string path = std::string(CSRO_SOURCE_DIR) + "/envs/mujoco/models/" +
@@ -163,12 +167,16 @@ TEST_SUITE("unit") {
       std::stringstream text;
       text << in.rdbuf();
       CHECK(text.str() == mj::model_xml(robot));
+      CHECK(mj::model_xml(robot).rfind(
+                "<mujoco model=\"" + std::string(mj::model_name(robot)) + "\">", 0) == 0);
     }
   }
 
   TEST_CASE("mujoco bad models throw one clear error") {
     try {
-      mj::Sim sim("<mujoco><worldbody><geom type=\"capsule\" size=\"-1\"/><bogus/></worldbody></mujoco>", "broken");
+      mj::Sim sim(
+          "<mujoco><worldbody><geom type=\"capsule\" size=\"-1\"/><bogus/></worldbody></mujoco>",
+          "broken");
       FAIL("expected csro::Error");
     } catch (const csro::Error& e) {
       CHECK(e.info().key == "env.mujoco.broken");
@@ -228,7 +236,8 @@ TEST_SUITE("unit") {
   TEST_CASE("mujoco ant torso heights and humanoid fall match the reference") {
     // spec 4.5: ant torso z 0.772 (0.05 s), 0.582 (0.5 s), 0.554 (1 s), 0.530 (5 s), 0.472 (10 s)
     mj::AntGoal ant;
-    const std::pair<int, double> heights[] = {{1, 0.772}, {10, 0.582}, {20, 0.554}, {100, 0.530}, {200, 0.472}};
+    const std::pair<int, double> heights[] = {
+        {1, 0.772}, {10, 0.582}, {20, 0.554}, {100, 0.530}, {200, 0.472}};
     int t = 0;
     for (const auto& [step, z] : heights) {
       while (t < step) {
@@ -281,7 +290,8 @@ TEST_SUITE("unit") {
   }
 
   TEST_CASE("mujoco task families equal the other backends") {
-    for (const TaskFamily family : {TaskFamily{.n_tasks = 40}, TaskFamily{.n_tasks = 13, .randomize = true, .seed = 1337}}) {
+    for (const TaskFamily family :
+         {TaskFamily{.n_tasks = 40}, TaskFamily{.n_tasks = 13, .randomize = true, .seed = 1337}}) {
       const mj::HalfCheetahVel mc(family);
       const box2d::HalfCheetahVel bc(family);
       REQUIRE(mc.task_count() == bc.task_count());
@@ -293,10 +303,13 @@ TEST_SUITE("unit") {
     const mj::WalkerRandParams mw(rp);
     const box2d::WalkerRandParams bw(rp);
     for (int t = 0; t < 40; ++t) {
-      for (int i = 0; i < mj::HopperRandParams::kTaskParamDim; ++i) CHECK(mh.task_params(t)[i] == bh.task_params(t)[i]);
-      for (int i = 0; i < mj::WalkerRandParams::kTaskParamDim; ++i) CHECK(mw.task_params(t)[i] == bw.task_params(t)[i]);
+      for (int i = 0; i < mj::HopperRandParams::kTaskParamDim; ++i)
+        CHECK(mh.task_params(t)[i] == bh.task_params(t)[i]);
+      for (int i = 0; i < mj::WalkerRandParams::kTaskParamDim; ++i)
+        CHECK(mw.task_params(t)[i] == bw.task_params(t)[i]);
     }
-    for (const TaskFamily family : {TaskFamily{.n_tasks = 40}, TaskFamily{.n_tasks = 9, .randomize = true, .seed = 1334}}) {
+    for (const TaskFamily family :
+         {TaskFamily{.n_tasks = 40}, TaskFamily{.n_tasks = 9, .randomize = true, .seed = 1334}}) {
       const mj::AntGoal ant(family);
       const std::vector<float> goals = ant_goals(family);
       REQUIRE(ant.task_count() == family.n_tasks);
@@ -307,9 +320,11 @@ TEST_SUITE("unit") {
       const mj::HumanoidDir humanoid(family);
       const std::vector<float> dirs = humanoid_directions(family);
       REQUIRE(humanoid.task_count() == family.n_tasks);
-      for (int k = 0; k < family.n_tasks; ++k) CHECK(humanoid.task_params(k)[0] == dirs[static_cast<std::size_t>(k)]);
+      for (int k = 0; k < family.n_tasks; ++k)
+        CHECK(humanoid.task_params(k)[0] == dirs[static_cast<std::size_t>(k)]);
     }
-    CHECK(mj::AntGoal(TaskFamily{.n_tasks = 40}).task_params(10)[1] == doctest::Approx(2.0));  // phi = pi/2
+    CHECK(mj::AntGoal(TaskFamily{.n_tasks = 40}).task_params(10)[1] ==
+          doctest::Approx(2.0));  // phi = pi/2
   }
 
   TEST_CASE("mujoco rand params scale the nominal model in place") {
@@ -322,17 +337,20 @@ TEST_SUITE("unit") {
       for (int b = 1; b < m->nbody; ++b) {
         const auto k = static_cast<std::size_t>(b - 1);
         CHECK(m->body_mass[b] == doctest::Approx(m0->body_mass[b] * s.mass[k]));
-        CHECK(m->body_inertia[3 * b + 1] == doctest::Approx(m0->body_inertia[3 * b + 1] * s.inertia[k]));
+        CHECK(m->body_inertia[3 * b + 1] ==
+              doctest::Approx(m0->body_inertia[3 * b + 1] * s.inertia[k]));
         CHECK(m->body_inertia[3 * b] == m0->body_inertia[3 * b]);
       }
       for (int j = 0; j < 6; ++j)
-        CHECK(m->dof_damping[3 + j] == doctest::Approx(m0->dof_damping[3 + j] * s.damping[static_cast<std::size_t>(j)]));
+        CHECK(m->dof_damping[3 + j] ==
+              doctest::Approx(m0->dof_damping[3 + j] * s.damping[static_cast<std::size_t>(j)]));
       CHECK(m->dof_damping[0] == 0.0);
       for (int g = 0; g < m->ngeom; ++g)
-        CHECK(m->geom_friction[3 * g] == doctest::Approx(m0->geom_friction[3 * g] * s.friction[static_cast<std::size_t>(g)]));
+        CHECK(m->geom_friction[3 * g] ==
+              doctest::Approx(m0->geom_friction[3 * g] * s.friction[static_cast<std::size_t>(g)]));
       CHECK(env.sim().data()->qpos[1] == 1.25);  // set_task puts the robot at qpos0
     }
-    CHECK(m0->geom_friction[0] == doctest::Approx(0.7));  // floor
+    CHECK(m0->geom_friction[0] == doctest::Approx(0.7));      // floor
     CHECK(m0->geom_friction[3 * 7] == doctest::Approx(1.9));  // left foot
   }
 
@@ -396,7 +414,8 @@ TEST_SUITE("unit") {
       CHECK(d->ctrl[0] == doctest::Approx(0.4));
       for (int u = 0; u < m->nu; ++u) {
         const int dof = m->jnt_dofadr[m->actuator_trnid[2 * u]];
-        CHECK(obs[269 + dof] == doctest::Approx(m->actuator_gear[6 * u] * d->ctrl[u]).epsilon(1e-5));
+        CHECK(obs[269 + dof] ==
+              doctest::Approx(m->actuator_gear[6 * u] * d->ctrl[u]).epsilon(1e-5));
       }
       for (int i = 292; i < 376; ++i) CHECK(obs[i] == 0.0f);  // cfrc_ext: no mj_rnePostConstraint
     }
@@ -414,7 +433,8 @@ TEST_SUITE("unit") {
       a << 1.5f, -0.3f, 0.2f, -2.0f, 0.7f, 0.0f;  // out-of-box entries clip to +-1
       const auto r = env.step(a);
       const double v = (env.sim().data()->qpos[0] - x_before) / 0.05;
-      const double expected = -std::abs(v - env.target_velocity()) - 0.05 * (1.0 + 0.09 + 0.04 + 1.0 + 0.49);
+      const double expected =
+          -std::abs(v - env.target_velocity()) - 0.05 * (1.0 + 0.09 + 0.04 + 1.0 + 0.49);
       CHECK(r.reward == doctest::Approx(expected).epsilon(1e-5));
       CHECK_FALSE(r.terminated);
     }
@@ -426,7 +446,8 @@ TEST_SUITE("unit") {
       mj::HopperRandParams::Act a;
       a << 0.5f, -1.2f, 0.1f;
       const auto r = env.step(a);
-      const double expected = (env.sim().data()->qpos[0] - x_before) / 0.016 + 1.0 - 1e-3 * (0.25 + 1.0 + 0.01);
+      const double expected =
+          (env.sim().data()->qpos[0] - x_before) / 0.016 + 1.0 - 1e-3 * (0.25 + 1.0 + 0.01);
       CHECK(r.reward == doctest::Approx(expected).epsilon(1e-5));
     }
     {
@@ -437,7 +458,8 @@ TEST_SUITE("unit") {
       const auto r = env.step(a);
       const mjData* d = env.sim().data();
       const auto g = env.task_params(5);
-      const double expected = -(std::abs(d->xpos[3] - g[0]) + std::abs(d->xpos[4] - g[1])) - 0.1 * 8 * 0.25;
+      const double expected =
+          -(std::abs(d->xpos[3] - g[0]) + std::abs(d->xpos[4] - g[1])) - 0.1 * 8 * 0.25;
       CHECK(r.reward == doctest::Approx(expected).epsilon(1e-5));
     }
     {
