@@ -19,7 +19,9 @@ namespace csro::dist {
 namespace {
 
 World g_world;
+#if CSRO_HAVE_MPI
 bool g_mpi_initialised = false;
+#endif
 std::atomic<bool> g_failure_shared{false};
 std::atomic<bool> g_collectives_done{false};
 
@@ -30,9 +32,13 @@ int env_int(const char* name) {
 
 }  // namespace
 
-bool built_with_mpi() noexcept { return CSRO_HAVE_MPI != 0; }
+bool built_with_mpi() noexcept {
+  return CSRO_HAVE_MPI != 0;
+}
 
-const World& world() noexcept { return g_world; }
+const World& world() noexcept {
+  return g_world;
+}
 
 int launcher_size() noexcept {
   // Open MPI's mpirun, and the PMI of Slurm's srun / MPICH's hydra
@@ -56,8 +62,10 @@ Session::Session(int& argc, char**& argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
   g_mpi_initialised = true;
   if (provided < MPI_THREAD_SERIALIZED) {
-    std::fprintf(stderr, "csro: error: this MPI library gives thread level %d; csro needs "
-                 "MPI_THREAD_SERIALIZED (%d)\n", provided, MPI_THREAD_SERIALIZED);
+    std::fprintf(stderr,
+                 "csro: error: this MPI library gives thread level %d; csro needs "
+                 "MPI_THREAD_SERIALIZED (%d)\n",
+                 provided, MPI_THREAD_SERIALIZED);
     MPI_Abort(MPI_COMM_WORLD, 1);
   }
   MPI_Comm_rank(MPI_COMM_WORLD, &g_world.rank);
@@ -132,12 +140,18 @@ Session::Session(int&, char**&) {
 Session::~Session() = default;
 
 namespace {
-std::pair<int, int> lowest_failed_rank(bool failed, int exit_code) { return {failed ? 0 : INT_MAX, exit_code}; }
+std::pair<int, int> lowest_failed_rank(bool failed, int exit_code) {
+  return {failed ? 0 : INT_MAX, exit_code};
+}
 }  // namespace
 
-std::string broadcast(const std::string& text) { return text; }
+std::string broadcast(const std::string& text) {
+  return text;
+}
 
-[[noreturn]] void abort_job(int code) noexcept { std::exit(code); }
+[[noreturn]] void abort_job(int code) noexcept {
+  std::exit(code);
+}
 
 #endif
 
@@ -156,7 +170,8 @@ void check_on_every_rank(const std::function<void()>& check) {
   if (lowest == INT_MAX) return;
   failure_shared();
   if (lowest == g_world.rank) std::rethrow_exception(error);
-  throw Stopped("rank " + std::to_string(lowest) + " found an error in the input (reported above)", code);
+  throw Stopped("rank " + std::to_string(lowest) + " found an error in the input (reported above)",
+                code);
 }
 
 std::string decide_on_root(const std::function<std::string()>& decide) {
@@ -174,7 +189,8 @@ std::string decide_on_root(const std::function<std::string()>& decide) {
     return result;
   }
   // the verdict travels ahead of the result: '0', or rank 0's exit code (1 to 9) when it failed
-  const std::string message = broadcast(error ? std::to_string(exit_code_of(error) % 10) : "0" + result);
+  const std::string message =
+      broadcast(error ? std::to_string(exit_code_of(error) % 10) : "0" + result);
   if (message[0] == '0') return message.substr(1);
   failure_shared();
   if (is_root()) std::rethrow_exception(error);
@@ -193,10 +209,16 @@ int exit_code_of(const std::exception_ptr& e) noexcept {
   }
 }
 
-void collectives_done() noexcept { g_collectives_done = true; }
+void collectives_done() noexcept {
+  g_collectives_done = true;
+}
 
-bool exit_is_safe() noexcept { return !distributed() || g_failure_shared || g_collectives_done; }
+bool exit_is_safe() noexcept {
+  return !distributed() || g_failure_shared || g_collectives_done;
+}
 
-void failure_shared() noexcept { g_failure_shared = true; }
+void failure_shared() noexcept {
+  g_failure_shared = true;
+}
 
 }  // namespace csro::dist
