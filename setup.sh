@@ -7,6 +7,7 @@
 #   ./setup.sh --with-torch    also install libtorch + OpenBLAS for the perf comparison (optional)
 #   ./setup.sh --with-qemu     also install qemu-user, to run the build on emulated CPUs (.ci/run)
 #   ./setup.sh --with-fuzz     also install clang-14 + libFuzzer, for the fuzz targets (.ci/fuzz)
+#   ./setup.sh --with-format   also install clang-format (14), for the style check (.ci/format)
 #   ./setup.sh --no-build      install packages only
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -14,15 +15,17 @@ cd "$(dirname "$0")"
 with_torch=0
 with_qemu=0
 with_fuzz=0
+with_format=0
 build=1
 for arg in "$@"; do
   case "$arg" in
     --with-torch) with_torch=1 ;;
     --with-qemu) with_qemu=1 ;;
     --with-fuzz) with_fuzz=1 ;;
+    --with-format) with_format=1 ;;
     --no-build) build=0 ;;
     -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
-    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --with-qemu, --with-fuzz, --no-build)" >&2; exit 2 ;;
+    *) echo "setup.sh: unknown option '$arg' (expected --with-torch, --with-qemu, --with-fuzz, --with-format, --no-build)" >&2; exit 2 ;;
   esac
 done
 
@@ -36,6 +39,7 @@ packages=(
 [ "$with_torch" = 1 ] && packages+=(libtorch-dev libopenblas-dev)
 [ "$with_qemu" = 1 ] && packages+=(qemu-user)
 [ "$with_fuzz" = 1 ] && packages+=(clang-14 libclang-rt-14-dev)
+[ "$with_format" = 1 ] && packages+=(clang-format-14)
 
 missing=()
 for p in "${packages[@]}"; do

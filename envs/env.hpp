@@ -8,11 +8,12 @@
 // the only allocation; set_task/reset/step allocate nothing.
 #pragma once
 
-#include <Eigen/Core>
 #include <concepts>
 #include <cstdint>
 #include <span>
 #include <string_view>
+
+#include <Eigen/Core>
 
 namespace csro::envs {
 
@@ -49,8 +50,7 @@ struct TypeList {};
 
 template <class E>
 concept Env = std::constructible_from<E, const TaskFamily&> &&
-              requires(E env, const E& cenv, int task, const typename E::Act& act,
-                       UniformSource noise) {
+    requires(E env, const E& cenv, int task, const typename E::Act& act, UniformSource noise) {
   { E::kName } -> std::convertible_to<std::string_view>;
   { E::kBackend } -> std::convertible_to<std::string_view>;  // "none", "box2d", "ode", "mujoco"
   { E::kObsDim } -> std::convertible_to<int>;
@@ -74,7 +74,8 @@ concept Env = std::constructible_from<E, const TaskFamily&> &&
 // `csro compare` can start every backend from one state and compare trajectories. set_state
 // teleports the robot mid-episode (the step count and task stay).
 template <class E>
-concept PhysicsEnv = Env<E> && requires(E env, const E& cenv, std::span<float> out, std::span<const float> in) {
+concept PhysicsEnv = Env<E> &&
+    requires(E env, const E& cenv, std::span<float> out, std::span<const float> in) {
   { E::kQposDim } -> std::convertible_to<int>;
   { E::kQvelDim } -> std::convertible_to<int>;
   { cenv.get_state(out, out) } -> std::same_as<void>;

@@ -1,7 +1,8 @@
 // The environments by config (name, backend). Learners are templates over an env type, so "by
 // name" means a compile-time list of types plus a lookup that hands the caller the matching type:
 //
-//   envs::visit(cfg.env.name, cfg.env.backend, [&]<class E>(std::type_identity<E>) { run<E>(cfg); });
+//   envs::visit(cfg.env.name, cfg.env.backend, [&]<class E>(std::type_identity<E>) { run<E>(cfg);
+//   });
 //
 // One robot keeps its name on every backend (cheetah_vel on box2d, ode and mujoco), so a config
 // switches simulator by env.backend alone. Adding an environment = one line in its backend's
@@ -116,7 +117,9 @@ inline std::string known_backends(std::string_view name) {
 template <class F>
 bool visit(std::string_view name, std::string_view backend, F&& f) {
   return [&]<class... E>(TypeList<E...>) {
-    return ((E::kName == name && E::kBackend == backend ? (f(std::type_identity<E>{}), true) : false) || ...);
+    return (
+        (E::kName == name && E::kBackend == backend ? (f(std::type_identity<E>{}), true) : false) ||
+        ...);
   }(EnvList{});
 }
 

@@ -26,10 +26,9 @@ bool cpu_supports(Variant v) {
 }
 
 bool table_complete(const KernelTable& t) {
-  return t.gemm && t.colsum && t.act_backward && t.adam && t.exp && t.log && t.tanh &&
-         t.softplus && t.log_sigmoid && t.sigmoid && t.tanh_gaussian_forward &&
-         t.tanh_gaussian_backward && t.gaussian_nll_forward && t.gaussian_nll_backward &&
-         t.club_terms && t.focal_loss;
+  return t.gemm && t.colsum && t.act_backward && t.adam && t.exp && t.log && t.tanh && t.softplus &&
+         t.log_sigmoid && t.sigmoid && t.tanh_gaussian_forward && t.tanh_gaussian_backward &&
+         t.gaussian_nll_forward && t.gaussian_nll_backward && t.club_terms && t.focal_loss;
 }
 
 struct Tables {
@@ -69,7 +68,9 @@ void init_active() {
   Variant chosen = Variant::ref;
   if (const char* env = std::getenv("CSRO_KERNELS"); env && *env) {
     if (!parse_variant(env, chosen)) {
-      std::fprintf(stderr, "csro: CSRO_KERNELS='%s' is not a kernel variant (expected ref|avx2|avx512)\n", env);
+      std::fprintf(stderr,
+                   "csro: CSRO_KERNELS='%s' is not a kernel variant (expected ref|avx2|avx512)\n",
+                   env);
       std::exit(2);
     }
     if (!available(chosen)) {
@@ -93,9 +94,12 @@ void init_active() {
 
 std::string_view name(Variant v) {
   switch (v) {
-    case Variant::ref: return "ref";
-    case Variant::avx2: return "avx2";
-    case Variant::avx512: return "avx512";
+    case Variant::ref:
+      return "ref";
+    case Variant::avx2:
+      return "avx2";
+    case Variant::avx512:
+      return "avx512";
   }
   return "?";
 }
@@ -110,7 +114,9 @@ bool parse_variant(std::string_view text, Variant& out) {
   return false;
 }
 
-bool available(Variant v) { return tables().compiled[static_cast<int>(v)] && cpu_supports(v); }
+bool available(Variant v) {
+  return tables().compiled[static_cast<int>(v)] && cpu_supports(v);
+}
 
 const KernelTable* table(Variant v) {
   return available(v) ? &tables().by_variant[static_cast<int>(v)] : nullptr;

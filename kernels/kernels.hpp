@@ -76,8 +76,8 @@ struct DenseKernels {
 
 struct MathKernels {
   // ---- elementwise transcendentals (in-place allowed; finite for every finite input) ------------
-  void (*exp)(std::size_t count, const float* x, float* y);          // input clamped to [-87.3, 88.7]
-  void (*log)(std::size_t count, const float* x, float* y);          // input clamped to >= FLT_MIN
+  void (*exp)(std::size_t count, const float* x, float* y);  // input clamped to [-87.3, 88.7]
+  void (*log)(std::size_t count, const float* x, float* y);  // input clamped to >= FLT_MIN
   void (*tanh)(std::size_t count, const float* x, float* y);
   void (*softplus)(std::size_t count, const float* x, float* y);     // max(x,0) + log1p(exp(-|x|))
   void (*log_sigmoid)(std::size_t count, const float* x, float* y);  // -softplus(-x)
@@ -95,10 +95,11 @@ struct MathKernels {
                                  const float* a, const float* grad_a, const float* grad_logp,
                                  float* grad_mean, float* grad_log_std);
 
-  // ---- CLUB / variational net (L_VD and L_minMI), count elements -----------------------------------
-  // nll[i] = (e - mu)^2 / (2 var) + log(var) / 2     (Gaussian NLL without its constant)
-  void (*gaussian_nll_forward)(std::size_t count, const float* e, const float* mu,
-                               const float* var, float* nll);
+  // ---- CLUB / variational net (L_VD and L_minMI), count elements
+  // ----------------------------------- nll[i] = (e - mu)^2 / (2 var) + log(var) / 2     (Gaussian
+  // NLL without its constant)
+  void (*gaussian_nll_forward)(std::size_t count, const float* e, const float* mu, const float* var,
+                               float* nll);
   // d nll / d mu and d nll / d var, each times grad[i] (grad may be null = 1).
   void (*gaussian_nll_backward)(std::size_t count, const float* e, const float* mu,
                                 const float* var, const float* grad, float* grad_mu,
@@ -108,8 +109,8 @@ struct MathKernels {
   //   neg = mean_{i,d} (E2_d - 2 mu_id E1_d + mu_id^2) / var_id,  E1_d = mean_j e_jd,
   //         E2_d = mean_j e_jd^2   (= mean over all n^2 pairs (i,j) of (e_jd - mu_id)^2 / var_id)
   // Writes *pos, *neg and, if grad_e is non-null, d(neg - pos)/d e (n x dim) scaled by `scale`.
-  void (*club_terms)(int n, int dim, const float* e, const float* mu, const float* var,
-                     float scale, float* pos, float* neg, float* grad_e);
+  void (*club_terms)(int n, int dim, const float* e, const float* mu, const float* var, float scale,
+                     float* pos, float* neg, float* grad_e);
 
   // ---- FOCAL distance-metric loss (L_maxMI without its weight) ----------------------------------
   // z is t x dim, task_ids has t entries. m_pq = mean_d (z_pd - z_qd)^2 over pairs p < q;
@@ -140,7 +141,9 @@ std::string_view name(Variant v);
 bool parse_variant(std::string_view text, Variant& out);
 
 // Convenience forwarding to the active table.
-inline void gemm(const GemmArgs& args) { active().gemm(args); }
+inline void gemm(const GemmArgs& args) {
+  active().gemm(args);
+}
 
 // Plain copy-transpose dst[j*ldd + i] = src[i*lds + j] (rows x cols -> cols x rows). No arithmetic,
 // so one implementation serves every variant.

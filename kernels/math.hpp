@@ -66,7 +66,7 @@ inline V log_v(V x) noexcept {
   const I bits = as_int(x);
   I e = srl<23>(bits) - I::set1(127);  // x > 0 and normal: no sign bit, biased exponent
   V m = as_float((bits & I::set1(0x007fffff)) | I::set1(0x3f800000));  // [1, 2)
-  const auto high = ge(m, V::set1(0x1.6a09e6p0f));                    // m >= sqrt(2)
+  const auto high = ge(m, V::set1(0x1.6a09e6p0f));                     // m >= sqrt(2)
   m = select(high, m * V::set1(0.5f), m);
   e = select(high, e + I::set1(1), e);
   const V f = m - V::set1(1.0f);  // exact (Sterbenz)
@@ -135,17 +135,17 @@ inline V sigmoid_v(V x) noexcept {
   return num / (V::set1(1.0f) + e);
 }
 
-
-// ---- loss kernel bodies for the SIMD variants -----------------------------------------------------
-// Instantiated by kernels/x86/{avx2,avx512}/math.cpp; kernels/ref/math.cpp holds the readable
-// scalar reference with the same op order. Elementwise work runs W outputs at a time with a
-// masked tail; the reductions across outputs (logp over dims, CLUB's totals over d, FOCAL's sum
-// over d of one pair) go through a small buffer and are added in scalar, in the reference order.
-// Only builtins and vocabulary ops here: no inline std:: helpers, see the ODR note in simd.hpp.
+// ---- loss kernel bodies for the SIMD variants
+// ----------------------------------------------------- Instantiated by
+// kernels/x86/{avx2,avx512}/math.cpp; kernels/ref/math.cpp holds the readable scalar reference with
+// the same op order. Elementwise work runs W outputs at a time with a masked tail; the reductions
+// across outputs (logp over dims, CLUB's totals over d, FOCAL's sum over d of one pair) go through
+// a small buffer and are added in scalar, in the reference order. Only builtins and vocabulary ops
+// here: no inline std:: helpers, see the ODR note in simd.hpp.
 namespace loss {
 
 inline constexpr float kHalfLog2Pi = 0.918938533204672742f;  // log(2 pi) / 2
-inline constexpr float kTanhLogEps = 1e-6f;                   // rlkit TanhNormal
+inline constexpr float kTanhLogEps = 1e-6f;                  // rlkit TanhNormal
 
 template <class V>
 inline V load_n(const float* p, std::size_t n) noexcept {
@@ -158,7 +158,9 @@ inline void store_n(V v, float* p, std::size_t n) noexcept {
   else
     v.storeu_partial(p, n);
 }
-inline std::size_t take(std::size_t w, std::size_t left) noexcept { return left < w ? left : w; }
+inline std::size_t take(std::size_t w, std::size_t left) noexcept {
+  return left < w ? left : w;
+}
 
 template <class V>
 void tanh_gaussian_forward(int rows, int dim, const float* mean, const float* log_std,

@@ -65,28 +65,68 @@ struct VecF1 {
   }
 };
 
-inline VecF1 operator+(VecF1 a, VecF1 b) noexcept { return {a.v + b.v}; }
-inline VecF1 operator-(VecF1 a, VecF1 b) noexcept { return {a.v - b.v}; }
-inline VecF1 operator*(VecF1 a, VecF1 b) noexcept { return {a.v * b.v}; }
-inline VecF1 operator/(VecF1 a, VecF1 b) noexcept { return {a.v / b.v}; }
-inline VecF1 operator-(VecF1 a) noexcept { return {-a.v}; }
-inline VecF1 fma(VecF1 a, VecF1 b, VecF1 c) noexcept { return {__builtin_fmaf(a.v, b.v, c.v)}; }
+inline VecF1 operator+(VecF1 a, VecF1 b) noexcept {
+  return {a.v + b.v};
+}
+inline VecF1 operator-(VecF1 a, VecF1 b) noexcept {
+  return {a.v - b.v};
+}
+inline VecF1 operator*(VecF1 a, VecF1 b) noexcept {
+  return {a.v * b.v};
+}
+inline VecF1 operator/(VecF1 a, VecF1 b) noexcept {
+  return {a.v / b.v};
+}
+inline VecF1 operator-(VecF1 a) noexcept {
+  return {-a.v};
+}
+inline VecF1 fma(VecF1 a, VecF1 b, VecF1 c) noexcept {
+  return {__builtin_fmaf(a.v, b.v, c.v)};
+}
 // c - a*b, rounded once
-inline VecF1 fnma(VecF1 a, VecF1 b, VecF1 c) noexcept { return {__builtin_fmaf(-a.v, b.v, c.v)}; }
-inline VecF1 min(VecF1 a, VecF1 b) noexcept { return {a.v < b.v ? a.v : b.v}; }
-inline VecF1 max(VecF1 a, VecF1 b) noexcept { return {a.v > b.v ? a.v : b.v}; }
-inline VecF1 sqrt(VecF1 a) noexcept { return {__builtin_sqrtf(a.v)}; }
-inline VecF1 abs(VecF1 a) noexcept { return {__builtin_fabsf(a.v)}; }
-inline MaskF1 lt(VecF1 a, VecF1 b) noexcept { return {a.v < b.v}; }
-inline MaskF1 le(VecF1 a, VecF1 b) noexcept { return {a.v <= b.v}; }
-inline MaskF1 gt(VecF1 a, VecF1 b) noexcept { return {a.v > b.v}; }
-inline MaskF1 ge(VecF1 a, VecF1 b) noexcept { return {a.v >= b.v}; }
-inline MaskF1 eq(VecF1 a, VecF1 b) noexcept { return {a.v == b.v}; }
-inline MaskF1 mask_and(MaskF1 a, MaskF1 b) noexcept { return {a.m && b.m}; }
-inline MaskF1 mask_or(MaskF1 a, MaskF1 b) noexcept { return {a.m || b.m}; }
+inline VecF1 fnma(VecF1 a, VecF1 b, VecF1 c) noexcept {
+  return {__builtin_fmaf(-a.v, b.v, c.v)};
+}
+inline VecF1 min(VecF1 a, VecF1 b) noexcept {
+  return {a.v < b.v ? a.v : b.v};
+}
+inline VecF1 max(VecF1 a, VecF1 b) noexcept {
+  return {a.v > b.v ? a.v : b.v};
+}
+inline VecF1 sqrt(VecF1 a) noexcept {
+  return {__builtin_sqrtf(a.v)};
+}
+inline VecF1 abs(VecF1 a) noexcept {
+  return {__builtin_fabsf(a.v)};
+}
+inline MaskF1 lt(VecF1 a, VecF1 b) noexcept {
+  return {a.v < b.v};
+}
+inline MaskF1 le(VecF1 a, VecF1 b) noexcept {
+  return {a.v <= b.v};
+}
+inline MaskF1 gt(VecF1 a, VecF1 b) noexcept {
+  return {a.v > b.v};
+}
+inline MaskF1 ge(VecF1 a, VecF1 b) noexcept {
+  return {a.v >= b.v};
+}
+inline MaskF1 eq(VecF1 a, VecF1 b) noexcept {
+  return {a.v == b.v};
+}
+inline MaskF1 mask_and(MaskF1 a, MaskF1 b) noexcept {
+  return {a.m && b.m};
+}
+inline MaskF1 mask_or(MaskF1 a, MaskF1 b) noexcept {
+  return {a.m || b.m};
+}
 // a where m, else b
-inline VecF1 select(MaskF1 m, VecF1 a, VecF1 b) noexcept { return m.m ? a : b; }
-inline VecI1 select(MaskF1 m, VecI1 a, VecI1 b) noexcept { return m.m ? a : b; }
+inline VecF1 select(MaskF1 m, VecF1 a, VecF1 b) noexcept {
+  return m.m ? a : b;
+}
+inline VecI1 select(MaskF1 m, VecI1 a, VecI1 b) noexcept {
+  return m.m ? a : b;
+}
 
 inline VecI1 as_int(VecF1 a) noexcept {
   std::int32_t i;
@@ -99,17 +139,27 @@ inline VecF1 as_float(VecI1 a) noexcept {
   return {f};
 }
 // value conversion, exact for |i| < 2^24 (the only use)
-inline VecF1 to_float(VecI1 a) noexcept { return {static_cast<float>(a.v)}; }
+inline VecF1 to_float(VecI1 a) noexcept {
+  return {static_cast<float>(a.v)};
+}
 // integer ops wrap like the vector ones (done in uint32 to stay defined)
 inline VecI1 operator+(VecI1 a, VecI1 b) noexcept {
-  return {static_cast<std::int32_t>(static_cast<std::uint32_t>(a.v) + static_cast<std::uint32_t>(b.v))};
+  return {
+      static_cast<std::int32_t>(static_cast<std::uint32_t>(a.v) + static_cast<std::uint32_t>(b.v))};
 }
 inline VecI1 operator-(VecI1 a, VecI1 b) noexcept {
-  return {static_cast<std::int32_t>(static_cast<std::uint32_t>(a.v) - static_cast<std::uint32_t>(b.v))};
+  return {
+      static_cast<std::int32_t>(static_cast<std::uint32_t>(a.v) - static_cast<std::uint32_t>(b.v))};
 }
-inline VecI1 operator&(VecI1 a, VecI1 b) noexcept { return {a.v & b.v}; }
-inline VecI1 operator|(VecI1 a, VecI1 b) noexcept { return {a.v | b.v}; }
-inline VecI1 operator^(VecI1 a, VecI1 b) noexcept { return {a.v ^ b.v}; }
+inline VecI1 operator&(VecI1 a, VecI1 b) noexcept {
+  return {a.v & b.v};
+}
+inline VecI1 operator|(VecI1 a, VecI1 b) noexcept {
+  return {a.v | b.v};
+}
+inline VecI1 operator^(VecI1 a, VecI1 b) noexcept {
+  return {a.v ^ b.v};
+}
 template <int K>
 inline VecI1 sll(VecI1 a) noexcept {
   return {static_cast<std::int32_t>(static_cast<std::uint32_t>(a.v) << K)};
@@ -159,38 +209,92 @@ struct VecF8 {
   }
 };
 
-inline VecF8 operator+(VecF8 a, VecF8 b) noexcept { return {_mm256_add_ps(a.v, b.v)}; }
-inline VecF8 operator-(VecF8 a, VecF8 b) noexcept { return {_mm256_sub_ps(a.v, b.v)}; }
-inline VecF8 operator*(VecF8 a, VecF8 b) noexcept { return {_mm256_mul_ps(a.v, b.v)}; }
-inline VecF8 operator/(VecF8 a, VecF8 b) noexcept { return {_mm256_div_ps(a.v, b.v)}; }
-inline VecF8 operator-(VecF8 a) noexcept { return {_mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f))}; }
-inline VecF8 fma(VecF8 a, VecF8 b, VecF8 c) noexcept { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
-inline VecF8 fnma(VecF8 a, VecF8 b, VecF8 c) noexcept { return {_mm256_fnmadd_ps(a.v, b.v, c.v)}; }
-inline VecF8 min(VecF8 a, VecF8 b) noexcept { return {_mm256_min_ps(a.v, b.v)}; }
-inline VecF8 max(VecF8 a, VecF8 b) noexcept { return {_mm256_max_ps(a.v, b.v)}; }
-inline VecF8 sqrt(VecF8 a) noexcept { return {_mm256_sqrt_ps(a.v)}; }
-inline VecF8 abs(VecF8 a) noexcept { return {_mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v)}; }
-inline MaskF8 lt(VecF8 a, VecF8 b) noexcept { return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)}; }
-inline MaskF8 le(VecF8 a, VecF8 b) noexcept { return {_mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ)}; }
-inline MaskF8 gt(VecF8 a, VecF8 b) noexcept { return {_mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ)}; }
-inline MaskF8 ge(VecF8 a, VecF8 b) noexcept { return {_mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ)}; }
-inline MaskF8 eq(VecF8 a, VecF8 b) noexcept { return {_mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ)}; }
-inline MaskF8 mask_and(MaskF8 a, MaskF8 b) noexcept { return {_mm256_and_ps(a.m, b.m)}; }
-inline MaskF8 mask_or(MaskF8 a, MaskF8 b) noexcept { return {_mm256_or_ps(a.m, b.m)}; }
-inline VecF8 select(MaskF8 m, VecF8 a, VecF8 b) noexcept { return {_mm256_blendv_ps(b.v, a.v, m.m)}; }
+inline VecF8 operator+(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_add_ps(a.v, b.v)};
+}
+inline VecF8 operator-(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_sub_ps(a.v, b.v)};
+}
+inline VecF8 operator*(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_mul_ps(a.v, b.v)};
+}
+inline VecF8 operator/(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_div_ps(a.v, b.v)};
+}
+inline VecF8 operator-(VecF8 a) noexcept {
+  return {_mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f))};
+}
+inline VecF8 fma(VecF8 a, VecF8 b, VecF8 c) noexcept {
+  return {_mm256_fmadd_ps(a.v, b.v, c.v)};
+}
+inline VecF8 fnma(VecF8 a, VecF8 b, VecF8 c) noexcept {
+  return {_mm256_fnmadd_ps(a.v, b.v, c.v)};
+}
+inline VecF8 min(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_min_ps(a.v, b.v)};
+}
+inline VecF8 max(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_max_ps(a.v, b.v)};
+}
+inline VecF8 sqrt(VecF8 a) noexcept {
+  return {_mm256_sqrt_ps(a.v)};
+}
+inline VecF8 abs(VecF8 a) noexcept {
+  return {_mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v)};
+}
+inline MaskF8 lt(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)};
+}
+inline MaskF8 le(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ)};
+}
+inline MaskF8 gt(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ)};
+}
+inline MaskF8 ge(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ)};
+}
+inline MaskF8 eq(VecF8 a, VecF8 b) noexcept {
+  return {_mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ)};
+}
+inline MaskF8 mask_and(MaskF8 a, MaskF8 b) noexcept {
+  return {_mm256_and_ps(a.m, b.m)};
+}
+inline MaskF8 mask_or(MaskF8 a, MaskF8 b) noexcept {
+  return {_mm256_or_ps(a.m, b.m)};
+}
+inline VecF8 select(MaskF8 m, VecF8 a, VecF8 b) noexcept {
+  return {_mm256_blendv_ps(b.v, a.v, m.m)};
+}
 inline VecI8 select(MaskF8 m, VecI8 a, VecI8 b) noexcept {
   return {_mm256_castps_si256(
       _mm256_blendv_ps(_mm256_castsi256_ps(b.v), _mm256_castsi256_ps(a.v), m.m))};
 }
 
-inline VecI8 as_int(VecF8 a) noexcept { return {_mm256_castps_si256(a.v)}; }
-inline VecF8 as_float(VecI8 a) noexcept { return {_mm256_castsi256_ps(a.v)}; }
-inline VecF8 to_float(VecI8 a) noexcept { return {_mm256_cvtepi32_ps(a.v)}; }
-inline VecI8 operator+(VecI8 a, VecI8 b) noexcept { return {_mm256_add_epi32(a.v, b.v)}; }
-inline VecI8 operator-(VecI8 a, VecI8 b) noexcept { return {_mm256_sub_epi32(a.v, b.v)}; }
-inline VecI8 operator&(VecI8 a, VecI8 b) noexcept { return {_mm256_and_si256(a.v, b.v)}; }
-inline VecI8 operator|(VecI8 a, VecI8 b) noexcept { return {_mm256_or_si256(a.v, b.v)}; }
-inline VecI8 operator^(VecI8 a, VecI8 b) noexcept { return {_mm256_xor_si256(a.v, b.v)}; }
+inline VecI8 as_int(VecF8 a) noexcept {
+  return {_mm256_castps_si256(a.v)};
+}
+inline VecF8 as_float(VecI8 a) noexcept {
+  return {_mm256_castsi256_ps(a.v)};
+}
+inline VecF8 to_float(VecI8 a) noexcept {
+  return {_mm256_cvtepi32_ps(a.v)};
+}
+inline VecI8 operator+(VecI8 a, VecI8 b) noexcept {
+  return {_mm256_add_epi32(a.v, b.v)};
+}
+inline VecI8 operator-(VecI8 a, VecI8 b) noexcept {
+  return {_mm256_sub_epi32(a.v, b.v)};
+}
+inline VecI8 operator&(VecI8 a, VecI8 b) noexcept {
+  return {_mm256_and_si256(a.v, b.v)};
+}
+inline VecI8 operator|(VecI8 a, VecI8 b) noexcept {
+  return {_mm256_or_si256(a.v, b.v)};
+}
+inline VecI8 operator^(VecI8 a, VecI8 b) noexcept {
+  return {_mm256_xor_si256(a.v, b.v)};
+}
 template <int K>
 inline VecI8 sll(VecI8 a) noexcept {
   return {_mm256_slli_epi32(a.v, K)};
@@ -240,30 +344,56 @@ struct VecF16 {
   }
 };
 
-inline VecF16 operator+(VecF16 a, VecF16 b) noexcept { return {_mm512_add_ps(a.v, b.v)}; }
-inline VecF16 operator-(VecF16 a, VecF16 b) noexcept { return {_mm512_sub_ps(a.v, b.v)}; }
-inline VecF16 operator*(VecF16 a, VecF16 b) noexcept { return {_mm512_mul_ps(a.v, b.v)}; }
-inline VecF16 operator/(VecF16 a, VecF16 b) noexcept { return {_mm512_div_ps(a.v, b.v)}; }
+inline VecF16 operator+(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_add_ps(a.v, b.v)};
+}
+inline VecF16 operator-(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_sub_ps(a.v, b.v)};
+}
+inline VecF16 operator*(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_mul_ps(a.v, b.v)};
+}
+inline VecF16 operator/(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_div_ps(a.v, b.v)};
+}
 inline VecF16 operator-(VecF16 a) noexcept {
   return {_mm512_castsi512_ps(
       _mm512_xor_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN)))};
 }
-inline VecF16 fma(VecF16 a, VecF16 b, VecF16 c) noexcept { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+inline VecF16 fma(VecF16 a, VecF16 b, VecF16 c) noexcept {
+  return {_mm512_fmadd_ps(a.v, b.v, c.v)};
+}
 inline VecF16 fnma(VecF16 a, VecF16 b, VecF16 c) noexcept {
   return {_mm512_fnmadd_ps(a.v, b.v, c.v)};
 }
-inline VecF16 min(VecF16 a, VecF16 b) noexcept { return {_mm512_maskz_min_ps(kAll16, a.v, b.v)}; }
-inline VecF16 max(VecF16 a, VecF16 b) noexcept { return {_mm512_maskz_max_ps(kAll16, a.v, b.v)}; }
-inline VecF16 sqrt(VecF16 a) noexcept { return {_mm512_maskz_sqrt_ps(kAll16, a.v)}; }
+inline VecF16 min(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_maskz_min_ps(kAll16, a.v, b.v)};
+}
+inline VecF16 max(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_maskz_max_ps(kAll16, a.v, b.v)};
+}
+inline VecF16 sqrt(VecF16 a) noexcept {
+  return {_mm512_maskz_sqrt_ps(kAll16, a.v)};
+}
 inline VecF16 abs(VecF16 a) noexcept {
   return {_mm512_castsi512_ps(
       _mm512_and_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MAX)))};
 }
-inline MaskF16 lt(VecF16 a, VecF16 b) noexcept { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)}; }
-inline MaskF16 le(VecF16 a, VecF16 b) noexcept { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LE_OQ)}; }
-inline MaskF16 gt(VecF16 a, VecF16 b) noexcept { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GT_OQ)}; }
-inline MaskF16 ge(VecF16 a, VecF16 b) noexcept { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ)}; }
-inline MaskF16 eq(VecF16 a, VecF16 b) noexcept { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ)}; }
+inline MaskF16 lt(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)};
+}
+inline MaskF16 le(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LE_OQ)};
+}
+inline MaskF16 gt(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GT_OQ)};
+}
+inline MaskF16 ge(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ)};
+}
+inline MaskF16 eq(VecF16 a, VecF16 b) noexcept {
+  return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ)};
+}
 inline MaskF16 mask_and(MaskF16 a, MaskF16 b) noexcept {
   return {static_cast<__mmask16>(a.m & b.m)};
 }
@@ -277,14 +407,30 @@ inline VecI16 select(MaskF16 m, VecI16 a, VecI16 b) noexcept {
   return {_mm512_mask_blend_epi32(m.m, b.v, a.v)};
 }
 
-inline VecI16 as_int(VecF16 a) noexcept { return {_mm512_castps_si512(a.v)}; }
-inline VecF16 as_float(VecI16 a) noexcept { return {_mm512_castsi512_ps(a.v)}; }
-inline VecF16 to_float(VecI16 a) noexcept { return {_mm512_maskz_cvtepi32_ps(kAll16, a.v)}; }
-inline VecI16 operator+(VecI16 a, VecI16 b) noexcept { return {_mm512_add_epi32(a.v, b.v)}; }
-inline VecI16 operator-(VecI16 a, VecI16 b) noexcept { return {_mm512_sub_epi32(a.v, b.v)}; }
-inline VecI16 operator&(VecI16 a, VecI16 b) noexcept { return {_mm512_and_si512(a.v, b.v)}; }
-inline VecI16 operator|(VecI16 a, VecI16 b) noexcept { return {_mm512_or_si512(a.v, b.v)}; }
-inline VecI16 operator^(VecI16 a, VecI16 b) noexcept { return {_mm512_xor_si512(a.v, b.v)}; }
+inline VecI16 as_int(VecF16 a) noexcept {
+  return {_mm512_castps_si512(a.v)};
+}
+inline VecF16 as_float(VecI16 a) noexcept {
+  return {_mm512_castsi512_ps(a.v)};
+}
+inline VecF16 to_float(VecI16 a) noexcept {
+  return {_mm512_maskz_cvtepi32_ps(kAll16, a.v)};
+}
+inline VecI16 operator+(VecI16 a, VecI16 b) noexcept {
+  return {_mm512_add_epi32(a.v, b.v)};
+}
+inline VecI16 operator-(VecI16 a, VecI16 b) noexcept {
+  return {_mm512_sub_epi32(a.v, b.v)};
+}
+inline VecI16 operator&(VecI16 a, VecI16 b) noexcept {
+  return {_mm512_and_si512(a.v, b.v)};
+}
+inline VecI16 operator|(VecI16 a, VecI16 b) noexcept {
+  return {_mm512_or_si512(a.v, b.v)};
+}
+inline VecI16 operator^(VecI16 a, VecI16 b) noexcept {
+  return {_mm512_xor_si512(a.v, b.v)};
+}
 template <int K>
 inline VecI16 sll(VecI16 a) noexcept {
   return {_mm512_maskz_slli_epi32(kAll16, a.v, K)};

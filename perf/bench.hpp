@@ -24,7 +24,7 @@ struct Context {
   // measured a second time: the figure is the better of the two, so a load spike during one
   // measurement does not inflate every percentage.
   struct PctOfPeak {
-    std::string figure;     // figure name of the GFLOP/s value
+    std::string figure;  // figure name of the GFLOP/s value
     kernels::Variant variant;
     int threads;
     Table* table;
@@ -44,9 +44,9 @@ void bench_peaks(Context& ctx);
 void finish_percentages(Context& ctx);
 void bench_kernels(Context& ctx);
 void bench_nets(Context& ctx);
-void bench_envs(Context& ctx);  // env steps/s of the Box2D robots beside raw b2World::Step
-void bench_csro_step(Context& ctx);   // bench_trainer.cpp
-void check_csro_step(Context& ctx);   // after finish_percentages
+void bench_envs(Context& ctx);       // env steps/s of the Box2D robots beside raw b2World::Step
+void bench_csro_step(Context& ctx);  // bench_trainer.cpp
+void check_csro_step(Context& ctx);  // after finish_percentages
 
 // "machine": cpu model, cores, active kernel variant, compiler, build type, ...
 struct MachineInfo {

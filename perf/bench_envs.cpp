@@ -19,7 +19,9 @@
 namespace csro::perf {
 namespace {
 
-float uniform01(void* state) { return static_cast<Rng*>(state)->uniform(); }
+float uniform01(void* state) {
+  return static_cast<Rng*>(state)->uniform();
+}
 
 // the targets of the issues: cheetah on Box2D >= 25k, ant on ODE >= 6k env steps/s on one core
 double target_of(std::string_view name, std::string_view backend) {
@@ -33,7 +35,9 @@ void bench_env(Context& ctx, Table& table) {
   const std::string env_key = "env_" + std::string(E::kName) + "_" + std::string(E::kBackend);
   const std::string raw_key = std::string(E::kBackend) + "_raw_" + std::string(E::kName);
   const double target = target_of(E::kName, E::kBackend);
-  constexpr bool kHasRobot = requires(E& e) { e.robot().substeps(); };
+  constexpr bool kHasRobot = requires(E & e) {
+    e.robot().substeps();
+  };
   if (!selected(ctx.opt, env_key) && !selected(ctx.opt, raw_key)) return;
   std::fprintf(stderr, "  %s\n", env_key.c_str());
 
@@ -72,53 +76,63 @@ void bench_env(Context& ctx, Table& table) {
 
   int substeps = 0;
   if constexpr (kHasRobot) substeps = env.robot().substeps();
-  if constexpr (kHasRobot) if (selected(ctx.opt, raw_key)) {
-    // the physics alone: PlanarRobot::step (the hinge torques and b2World::Step) on the same
-    // actions, in episodes as long as the env's were on average (the hopper falls early)
-    const std::int64_t length = episodes > 0 ? std::max<std::int64_t>(1, calls / episodes) : E::kMaxSteps;
-    auto& physics = env.robot();
-    std::int64_t in_episode = 0;
-    new_episode();
-    const Timing t = measure(ctx.opt, [&] {
-      const auto& a = actions[next++ % actions.size()];
-      std::array<float, E::kActDim> ctrl{};
-      for (int i = 0; i < E::kActDim; ++i) ctrl[static_cast<std::size_t>(i)] = envs::denormalize_action(a[i], -1.0f, 1.0f);
-      physics.step(ctrl);
-      if (++in_episode == length) {
-        in_episode = 0;
-        new_episode();
-      }
-    });
-    raw_rate = substeps * 1e6 / t.median_us;
-    ctx.figures.set(raw_key + "_steps_per_s", raw_rate);
-    ctx.figures.set(raw_key + "_substep_us", t.median_us / substeps);
-  }
+  if constexpr (kHasRobot)
+    if (selected(ctx.opt, raw_key)) {
+      // the physics alone: PlanarRobot::step (the hinge torques and b2World::Step) on the same
+      // actions, in episodes as long as the env's were on average (the hopper falls early)
+      const std::int64_t length =
+          episodes > 0 ? std::max<std::int64_t>(1, calls / episodes) : E::kMaxSteps;
+      auto& physics = env.robot();
+      std::int64_t in_episode = 0;
+      new_episode();
+      const Timing t = measure(ctx.opt, [&] {
+        const auto& a = actions[next++ % actions.size()];
+        std::array<float, E::kActDim> ctrl{};
+        for (int i = 0; i < E::kActDim; ++i)
+          ctrl[static_cast<std::size_t>(i)] = envs::denormalize_action(a[i], -1.0f, 1.0f);
+        physics.step(ctrl);
+        if (++in_episode == length) {
+          in_episode = 0;
+          new_episode();
+        }
+      });
+      raw_rate = substeps * 1e6 / t.median_us;
+      ctx.figures.set(raw_key + "_steps_per_s", raw_rate);
+      ctx.figures.set(raw_key + "_substep_us", t.median_us / substeps);
+    }
 
-  const double ceiling = substeps > 0 ? raw_rate / substeps : 0.0;  // env steps/s if stepping the engine were all
-  if (env_rate > 0.0 && raw_rate > 0.0) ctx.figures.set(env_key + "_of_raw_pct", 100.0 * env_rate / ceiling);
+  const double ceiling =
+      substeps > 0 ? raw_rate / substeps : 0.0;  // env steps/s if stepping the engine were all
+  if (env_rate > 0.0 && raw_rate > 0.0)
+    ctx.figures.set(env_key + "_of_raw_pct", 100.0 * env_rate / ceiling);
   const bool has_target = target > 0.0 && env_rate > 0.0;
-  table.row({env_key, env_rate > 0.0 ? fmt_num(env_rate, 0) : "-", raw_rate > 0.0 ? fmt_num(raw_rate, 0) : "-",
-             substeps > 0 ? std::to_string(substeps) : "-", raw_rate > 0.0 ? fmt_num(ceiling, 0) : "-",
+  table.row({env_key, env_rate > 0.0 ? fmt_num(env_rate, 0) : "-",
+             raw_rate > 0.0 ? fmt_num(raw_rate, 0) : "-",
+             substeps > 0 ? std::to_string(substeps) : "-",
+             raw_rate > 0.0 ? fmt_num(ceiling, 0) : "-",
              env_rate > 0.0 && raw_rate > 0.0 ? fmt_num(100.0 * env_rate / ceiling, 1) : "-",
-             has_target ? ">= " + fmt_num(target, 0) : "-", has_target ? (env_rate >= target ? "yes" : "NO") : "-"});
+             has_target ? ">= " + fmt_num(target, 0) : "-",
+             has_target ? (env_rate >= target ? "yes" : "NO") : "-"});
   if (has_target)
-    ctx.check_table.row({">= " + fmt_num(target, 0) + " env steps/s (1 core)", env_key + "_steps_per_s",
-                         fmt_num(env_rate, 0), env_rate >= target ? "yes" : "NO"});
+    ctx.check_table.row({">= " + fmt_num(target, 0) + " env steps/s (1 core)",
+                         env_key + "_steps_per_s", fmt_num(env_rate, 0),
+                         env_rate >= target ? "yes" : "NO"});
 }
 
 }  // namespace
 
 void bench_envs(Context& ctx) {
-  Table table({"env", "env steps/s", "raw engine steps/s", "substeps", "raw / substeps", "env % of raw",
-               "target", "met"});
+  Table table({"env", "env steps/s", "raw engine steps/s", "substeps", "raw / substeps",
+               "env % of raw", "target", "met"});
   [&]<class... E>(envs::TypeList<E...>) {
     (([&] {
        if constexpr (!std::is_same_v<E, envs::PointRobot>) bench_env<E>(ctx, table);
      }()),
      ...);
   }(envs::EnvList{});
-  if (!table.empty()) std::printf("%s(one core; random actions, reset when an episode ends)\n\n",
-                                  (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
+  if (!table.empty())
+    std::printf("%s(one core; random actions, reset when an episode ends)\n\n",
+                (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
 }
 
 }  // namespace csro::perf

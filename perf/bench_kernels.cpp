@@ -161,7 +161,9 @@ std::vector<Case> make_cases(Buffers& buf) {
     Case c;
     c.name = "tanh_gaussian_forward_r256_d6";
     c.elems = 256.0 * 6;
-    c.run = [=](const KernelTable& t) { t.tanh_gaussian_forward(256, 6, A, G, B, C, F, G + 131072); };
+    c.run = [=](const KernelTable& t) {
+      t.tanh_gaussian_forward(256, 6, A, G, B, C, F, G + 131072);
+    };
     cases.push_back(std::move(c));
     Case b;
     b.name = "tanh_gaussian_backward_r256_d6";
@@ -171,9 +173,8 @@ std::vector<Case> make_cases(Buffers& buf) {
     };
     cases.push_back(std::move(b));
   }
-  elementwise("gaussian_nll_forward", 65536, 0.0, [=](const KernelTable& t, std::size_t n) {
-    t.gaussian_nll_forward(n, A, B, D, C);
-  });
+  elementwise("gaussian_nll_forward", 65536, 0.0,
+              [=](const KernelTable& t, std::size_t n) { t.gaussian_nll_forward(n, A, B, D, C); });
   elementwise("gaussian_nll_backward", 65536, 0.0, [=](const KernelTable& t, std::size_t n) {
     t.gaussian_nll_backward(n, A, B, D, nullptr, C, F);
   });
@@ -229,7 +230,8 @@ void bench_kernels(Context& ctx) {
       const double melems = c.elems / tm.median_us;
       const std::size_t row = ctx.kernel_table.row(
           {c.name, vname, fmt_num(tm.median_us, 2), gflops, "-", fmt_num(melems, 1)});
-      if (c.flops > 0.0) ctx.pending_pct.push_back({key + "_gflops", v, 1, &ctx.kernel_table, row, 4});
+      if (c.flops > 0.0)
+        ctx.pending_pct.push_back({key + "_gflops", v, 1, &ctx.kernel_table, row, 4});
     }
   }
 }

@@ -49,9 +49,15 @@ Problem make_problem(const NetShape& s, int batch, unsigned seed) {
 }
 
 #if !defined(CSRO_PERF_HAVE_TORCH)
-std::unique_ptr<StepRunner> make_torch_step(const Problem&, int) { return nullptr; }
-std::unique_ptr<ActRunner> make_torch_act(const Problem&, int) { return nullptr; }
-std::string torch_version() { return ""; }
+std::unique_ptr<StepRunner> make_torch_step(const Problem&, int) {
+  return nullptr;
+}
+std::unique_ptr<ActRunner> make_torch_act(const Problem&, int) {
+  return nullptr;
+}
+std::string torch_version() {
+  return "";
+}
 #endif
 
 namespace {
@@ -59,7 +65,9 @@ namespace {
 constexpr double kNone = -1.0;
 
 // lets the previous implementation's spinning threads (our pool, OpenMP) go to sleep
-void settle() { std::this_thread::sleep_for(std::chrono::milliseconds(30)); }
+void settle() {
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+}
 
 struct Target {
   double limit = kNone;  // microseconds; kNone = no target
@@ -83,7 +91,9 @@ struct Row {
   double ours = kNone, eigen = kNone, torch = kNone;
 };
 
-std::string us_or_dash(double v) { return v > 0.0 ? fmt_num(v, v < 100.0 ? 2 : 1) : "-"; }
+std::string us_or_dash(double v) {
+  return v > 0.0 ? fmt_num(v, v < 100.0 ? 2 : 1) : "-";
+}
 std::string ratio_or_dash(double base, double ours) {
   return base > 0.0 && ours > 0.0 ? fmt_num(base / ours, 2) + "x" : "-";
 }
@@ -113,7 +123,8 @@ void record(Context& ctx, const std::string& key, const Row& r, double flops, in
       {key, us_or_dash(r.ours), gflops, "-", us_or_dash(r.eigen), us_or_dash(r.torch),
        ratio_or_dash(r.eigen, r.ours), ratio_or_dash(r.torch, r.ours), t.text, met(r.ours, t)});
   if (r.ours > 0.0 && flops > 0.0)
-    ctx.pending_pct.push_back({key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
+    ctx.pending_pct.push_back(
+        {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
   if (t.limit != kNone) ctx.check_table.row({t.text, key, us_or_dash(r.ours), met(r.ours, t)});
 }
 

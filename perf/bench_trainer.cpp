@@ -29,7 +29,8 @@ template <class Net>
 constexpr double forward_flops_of(int rows) {
   double macs = 0.0;
   for (int l = 0; l < Net::kLayers; ++l)
-    macs += static_cast<double>(Net::kWidths[static_cast<std::size_t>(l)]) * Net::kWidths[static_cast<std::size_t>(l) + 1];
+    macs += static_cast<double>(Net::kWidths[static_cast<std::size_t>(l)]) *
+            Net::kWidths[static_cast<std::size_t>(l) + 1];
   return 2.0 * macs * rows;
 }
 template <class Net>
@@ -46,7 +47,8 @@ double csro_step_flops(int T, int N, int B) {
   using Tr = PointTrainer;
   const int ctx = T * N, rl = T * B;
   double f = train_flops<Tr::Encoder>(ctx);
-  f += train_flops<Tr::ClubNet>(ctx) + forward_flops_of<Tr::ClubNet>(ctx);  // L_VD step, then L_minMI
+  f += train_flops<Tr::ClubNet>(ctx) +
+       forward_flops_of<Tr::ClubNet>(ctx);  // L_VD step, then L_minMI
   f += train_flops<Tr::Policy>(rl);
   // each Q: trained on the data actions, then forward + data gradient on the new actions
   f += 2.0 * (train_flops<Tr::QNet>(rl) + 2.0 * forward_flops_of<Tr::QNet>(rl));
@@ -85,7 +87,8 @@ std::vector<std::unique_ptr<TaskBuffer>> random_point_data(int tasks, int episod
     info.task_index = task;
     info.obs_dim = 2;
     info.act_dim = 2;
-    out.push_back(std::make_unique<TaskBuffer>(info, TransitionArrays{obs, act, rew, next, term, tout, step}, "perf"));
+    out.push_back(std::make_unique<TaskBuffer>(
+        info, TransitionArrays{obs, act, rew, next, term, tout, step}, "perf"));
   }
   return out;
 }
@@ -123,9 +126,11 @@ void bench_csro_step(Context& ctx) {
     const double gflops = flops / (t.median_us * 1e3);
     ctx.figures.set(key + "_us", t.median_us);
     ctx.figures.set(key + "_gflops", gflops);
-    const std::size_t row = ctx.net_table.row({key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-",
-                                               "-", threads == 2 ? ">= 60% of 2t peak" : "", ""});
-    ctx.pending_pct.push_back({key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
+    const std::size_t row =
+        ctx.net_table.row({key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-",
+                           "-", threads == 2 ? ">= 60% of 2t peak" : "", ""});
+    ctx.pending_pct.push_back(
+        {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
   }
   bench_sac_update(ctx);
 }
@@ -163,8 +168,10 @@ void bench_sac_update(Context& ctx) {
   ctx.figures.set(key + "_us", t.median_us);
   ctx.figures.set(key + "_gflops", gflops);
   ctx.figures.set("sac_update_h1024_b1024_gflop", flops * 1e-9);
-  const std::size_t row = ctx.net_table.row({key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-", "-", "", ""});
-  ctx.pending_pct.push_back({key + "_gflops", kernels::active().variant, 1, &ctx.net_table, row, 3});
+  const std::size_t row = ctx.net_table.row(
+      {key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-", "-", "", ""});
+  ctx.pending_pct.push_back(
+      {key + "_gflops", kernels::active().variant, 1, &ctx.net_table, row, 3});
 }
 
 // After finish_percentages: the target on the 2-thread step.
@@ -172,10 +179,11 @@ void check_csro_step(Context& ctx) {
   const std::string pct = "csro_step_point_t2_pct_peak";
   if (!ctx.figures.has(pct)) return;
   const double v = ctx.figures.get(pct);
-  ctx.check_table.row({">= 60% of 2t FMA peak", "csro_step_point_t2", fmt_num(v, 1) + "%", v >= 60.0 ? "yes" : "NO"});
+  ctx.check_table.row({">= 60% of 2t FMA peak", "csro_step_point_t2", fmt_num(v, 1) + "%",
+                       v >= 60.0 ? "yes" : "NO"});
   if (ctx.figures.has("csro_step_point_t1_us"))
-    ctx.figures.set("csro_step_point_scaling_x",
-                    ctx.figures.get("csro_step_point_t1_us") / ctx.figures.get("csro_step_point_t2_us"));
+    ctx.figures.set("csro_step_point_scaling_x", ctx.figures.get("csro_step_point_t1_us") /
+                                                     ctx.figures.get("csro_step_point_t2_us"));
 }
 
 }  // namespace csro::perf

@@ -3,9 +3,10 @@
 // pre-sized at set-up so a step allocates nothing beyond what Eigen does internally, Eigen's own
 // OpenMP threading for the 2-thread figures, and this TU compiled with -march=native
 // (CSRO_PERF_NATIVE) because Eigen picks its vector width at compile time.
-#include <Eigen/Core>
 #include <cmath>
 #include <random>
+
+#include <Eigen/Core>
 
 #include "perf/nets.hpp"
 

@@ -91,7 +91,8 @@ std::string Table::markdown() const {
   std::ostringstream out;
   auto line = [&](const std::vector<std::string>& r) {
     out << '|';
-    for (std::size_t i = 0; i < header_.size(); ++i) out << ' ' << (i < r.size() ? r[i] : "") << " |";
+    for (std::size_t i = 0; i < header_.size(); ++i)
+      out << ' ' << (i < r.size() ? r[i] : "") << " |";
     out << '\n';
   };
   line(header_);

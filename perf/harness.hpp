@@ -33,7 +33,9 @@ struct Timing {
 };
 
 // Keeps the optimiser from dropping a computation whose result is otherwise unused.
-inline void keep(const void* p) { asm volatile("" : : "g"(p) : "memory"); }
+inline void keep(const void* p) {
+  asm volatile("" : : "g"(p) : "memory");
+}
 
 Timing measure(const Options& opt, const std::function<void()>& fn);
 
@@ -61,7 +63,9 @@ class Table {
     rows_.push_back(std::move(cells));
     return rows_.size() - 1;
   }
-  void set(std::size_t row, std::size_t col, std::string cell) { rows_.at(row).at(col) = std::move(cell); }
+  void set(std::size_t row, std::size_t col, std::string cell) {
+    rows_.at(row).at(col) = std::move(cell);
+  }
   bool empty() const { return rows_.empty(); }
   std::string str() const;       // aligned for the terminal
   std::string markdown() const;  // the same as a markdown table

@@ -1,9 +1,10 @@
-#include <Eigen/Core>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <string>
 #include <thread>
+
+#include <Eigen/Core>
 
 #include "perf/bench.hpp"
 #include "perf/nets.hpp"
@@ -45,7 +46,8 @@ MachineInfo machine_info(const std::string& command) {
 #endif
   m.build_type = CSRO_BUILD_TYPE;
   m.kernels_active = std::string(kernels::name(kernels::active().variant));
-  for (kernels::Variant v : {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
+  for (kernels::Variant v :
+       {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
     if (!kernels::available(v)) continue;
     if (!m.kernels_compiled.empty()) m.kernels_compiled += ",";
     m.kernels_compiled += std::string(kernels::name(v));

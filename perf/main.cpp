@@ -5,8 +5,9 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "perf/bench.hpp"
 #include "perf/nets.hpp"
@@ -25,7 +26,8 @@ constexpr const char* kUsage =
 namespace csro::perf {
 
 void bench_peaks(Context& ctx) {
-  for (kernels::Variant v : {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
+  for (kernels::Variant v :
+       {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
     if (!kernels::available(v)) continue;
     Peak& p = ctx.peak[static_cast<int>(v)];
     const Peak now = measure_peak(ctx.opt, v);
@@ -35,11 +37,13 @@ void bench_peaks(Context& ctx) {
 }
 
 void finish_percentages(Context& ctx) {
-  for (kernels::Variant v : {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
+  for (kernels::Variant v :
+       {kernels::Variant::ref, kernels::Variant::avx2, kernels::Variant::avx512}) {
     if (!kernels::available(v)) continue;
     const Peak& p = ctx.peak[static_cast<int>(v)];
-    const std::string isa = v == kernels::Variant::ref ? "scalar std::fma (libm call, as ref is built)"
-                                                       : std::string(kernels::name(v));
+    const std::string isa = v == kernels::Variant::ref
+                                ? "scalar std::fma (libm call, as ref is built)"
+                                : std::string(kernels::name(v));
     const std::string key = "fma_peak_" + std::string(kernels::name(v));
     ctx.figures.set(key + "_t1_gflops", p.gflops_t1);
     ctx.figures.set(key + "_t2_gflops", p.gflops_t2);
@@ -98,7 +102,8 @@ int main(int argc, char** argv) {
   try {
     (void)std::regex(ctx.opt.filter);
   } catch (const std::regex_error& e) {
-    std::fprintf(stderr, "csro_bench: --filter '%s' is not a regex: %s\n", ctx.opt.filter.c_str(), e.what());
+    std::fprintf(stderr, "csro_bench: --filter '%s' is not a regex: %s\n", ctx.opt.filter.c_str(),
+                 e.what());
     return 2;
   }
 
@@ -131,9 +136,10 @@ int main(int argc, char** argv) {
   if (!ctx.kernel_table.empty()) std::printf("%s\n", show(ctx.kernel_table).c_str());
   if (!ctx.net_table.empty()) {
     std::printf("%s", show(ctx.net_table).c_str());
-    std::printf("(eigen/ours, torch/ours: how many times longer the baseline takes; > 1 = ours faster."
-                " GFLOP/s counts the three dense products per layer; %% peak is of the active"
-                " variant's FMA peak at the same thread count)\n\n");
+    std::printf(
+        "(eigen/ours, torch/ours: how many times longer the baseline takes; > 1 = ours faster."
+        " GFLOP/s counts the three dense products per layer; %% peak is of the active"
+        " variant's FMA peak at the same thread count)\n\n");
   }
   if (!ctx.check_table.empty()) std::printf("%s\n", show(ctx.check_table).c_str());
 

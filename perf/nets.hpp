@@ -39,10 +39,10 @@ double forward_flops(const NetShape& s, int batch);
 struct Problem {
   NetShape shape;
   int batch = 0;
-  std::vector<float> x;                   // batch x in
-  std::vector<float> target;              // batch x out
-  std::vector<std::vector<float>> w;      // layer l: widths[l] x widths[l+1] (in x out)
-  std::vector<std::vector<float>> b;      // layer l: widths[l+1]
+  std::vector<float> x;               // batch x in
+  std::vector<float> target;          // batch x out
+  std::vector<std::vector<float>> w;  // layer l: widths[l] x widths[l+1] (in x out)
+  std::vector<std::vector<float>> b;  // layer l: widths[l+1]
 };
 Problem make_problem(const NetShape& s, int batch, unsigned seed);
 

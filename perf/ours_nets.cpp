@@ -38,8 +38,10 @@ void load_weights(Net& net, const Problem& p) {
   std::span<float> params = core.params();
   for (int l = 0; l < Net::kLayers; ++l) {
     const auto i = static_cast<std::size_t>(l);
-    std::copy(p.w[i].begin(), p.w[i].end(), params.begin() + static_cast<std::ptrdiff_t>(core.w_offset(l)));
-    std::copy(p.b[i].begin(), p.b[i].end(), params.begin() + static_cast<std::ptrdiff_t>(core.b_offset(l)));
+    std::copy(p.w[i].begin(), p.w[i].end(),
+              params.begin() + static_cast<std::ptrdiff_t>(core.w_offset(l)));
+    std::copy(p.b[i].begin(), p.b[i].end(),
+              params.begin() + static_cast<std::ptrdiff_t>(core.b_offset(l)));
   }
 }
 
@@ -128,7 +130,8 @@ class OursAct final : public ActRunner {
 }  // namespace
 
 std::unique_ptr<StepRunner> make_ours_step(const Problem& p, ThreadPool& pool) {
-  if (shape_matches<QNet>(p) && p.batch <= 256) return std::make_unique<OursStep<QNet, 256>>(p, pool);
+  if (shape_matches<QNet>(p) && p.batch <= 256)
+    return std::make_unique<OursStep<QNet, 256>>(p, pool);
   if (shape_matches<QNet>(p) && p.batch <= 4096)
     return std::make_unique<OursStep<QNet, 4096>>(p, pool);
   if (shape_matches<PolicyNet>(p) && p.batch <= 256)

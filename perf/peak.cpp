@@ -13,14 +13,18 @@ struct Loop {
 
 Loop loop_for(kernels::Variant v) {
   switch (v) {
-    case kernels::Variant::ref: return {fma_chains_scalar, kFlopsPerIterScalar};
+    case kernels::Variant::ref:
+      return {fma_chains_scalar, kFlopsPerIterScalar};
 #if defined(CSRO_HAVE_AVX2)
-    case kernels::Variant::avx2: return {fma_chains_avx2, kFlopsPerIterAvx2};
+    case kernels::Variant::avx2:
+      return {fma_chains_avx2, kFlopsPerIterAvx2};
 #endif
 #if defined(CSRO_HAVE_AVX512)
-    case kernels::Variant::avx512: return {fma_chains_avx512, kFlopsPerIterAvx512};
+    case kernels::Variant::avx512:
+      return {fma_chains_avx512, kFlopsPerIterAvx512};
 #endif
-    default: return {};
+    default:
+      return {};
   }
 }
 

@@ -7,7 +7,8 @@ namespace csro::perf {
 
 float fma_chains_avx512(std::int64_t iters) noexcept {
   __m512 acc[kPeakChains];
-  for (int k = 0; k < kPeakChains; ++k) acc[k] = _mm512_set1_ps(1.0f + 1e-3f * static_cast<float>(k));
+  for (int k = 0; k < kPeakChains; ++k)
+    acc[k] = _mm512_set1_ps(1.0f + 1e-3f * static_cast<float>(k));
   const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-6f);
   for (std::int64_t i = 0; i < iters; ++i) {
 #pragma GCC unroll 16

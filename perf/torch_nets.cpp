@@ -1,9 +1,9 @@
 // The libtorch comparison (compiled only when find_package(Torch) succeeds): torch::nn::Linear
 // layers with ReLU, torch::mse_loss, torch::optim::Adam, torch::set_num_threads(1|2). The same
 // problem (data and initial weights) as the other implementations.
-#include <torch/torch.h>
-
 #include <cmath>
+
+#include <torch/torch.h>
 
 #include "perf/nets.hpp"
 
@@ -78,9 +78,9 @@ class TorchAct final : public ActRunner {
     const torch::Tensor log_std = out.narrow(1, kActionDim, kActionDim).clamp(-20.0, 2.0);
     const torch::Tensor eps = torch::randn({1, kActionDim});
     const torch::Tensor a = torch::tanh(mean + log_std.exp() * eps);
-    const torch::Tensor logp = (-0.5 * eps * eps - log_std - 0.5 * std::log(2.0 * M_PI) -
-                                torch::log(1.0 - a * a + 1e-6))
-                                   .sum(1);
+    const torch::Tensor logp =
+        (-0.5 * eps * eps - log_std - 0.5 * std::log(2.0 * M_PI) - torch::log(1.0 - a * a + 1e-6))
+            .sum(1);
     sink_ = logp.data_ptr<float>()[0] + a.data_ptr<float>()[0];
   }
 
@@ -99,6 +99,8 @@ std::unique_ptr<StepRunner> make_torch_step(const Problem& p, int threads) {
 std::unique_ptr<ActRunner> make_torch_act(const Problem& p, int threads) {
   return std::make_unique<TorchAct>(p, threads);
 }
-std::string torch_version() { return TORCH_VERSION; }
+std::string torch_version() {
+  return TORCH_VERSION;
+}
 
 }  // namespace csro::perf

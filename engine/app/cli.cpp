@@ -24,7 +24,8 @@ std::string one_line(std::string s) {
 
 // In an MPI job every rank's stderr reaches one terminal: the prefix says whose line it is.
 std::string prefix() {
-  return dist::distributed() ? fmt::format("csro[rank {}]", dist::world().rank) : std::string("csro");
+  return dist::distributed() ? fmt::format("csro[rank {}]", dist::world().rank)
+                             : std::string("csro");
 }
 
 void print_error(const std::string& message) {
@@ -93,13 +94,16 @@ int run(int argc, char** argv) {
   // CLI11's NonNegativeNumber would print its range as [0 - 1.8e308] written out in 300 digits
   const CLI::Validator seed_check(
       [](const std::string& text) {
-        return !text.empty() && text[0] != '-' ? std::string() : "expected a seed: an integer >= 0, found " + text;
+        return !text.empty() && text[0] != '-' ? std::string()
+                                               : "expected a seed: an integer >= 0, found " + text;
       },
       "INT>=0", "seed");
-  g.seed_opt = root.add_option("--seed", g.seed, "root RNG seed (default: util.seed)")->check(seed_check);
+  g.seed_opt =
+      root.add_option("--seed", g.seed, "root RNG seed (default: util.seed)")->check(seed_check);
   g.out_opt = root.add_option("--out", g.out, "run directory (default: util.out_dir)");
-  root.add_flag("--wait-lock", g.wait_lock,
-               "if another csro process holds the output directory, wait for it instead of failing");
+  root.add_flag(
+      "--wait-lock", g.wait_lock,
+      "if another csro process holds the output directory, wait for it instead of failing");
   root.add_option("--kernels", g.kernels,
                   "kernel variant: ref, avx2 or avx512 (default: best available)");
   g.sets_opt = root.add_option("--set", g.sets,

@@ -54,7 +54,8 @@ void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& 
                    const report::ReportFiles files = report::build_report(runs);
                    std::vector<std::string> warnings;
                    report::render_report(files, dest, gnuplot, &warnings, globals.lock_wait());
-                   for (const std::string& n : files.notes) std::fprintf(stderr, "csro: note: %s\n", n.c_str());
+                   for (const std::string& n : files.notes)
+                     std::fprintf(stderr, "csro: note: %s\n", n.c_str());
                    for (const std::string& w : warnings)
                      std::fprintf(stderr, "csro: gnuplot said: %s\n", w.c_str());
                    std::printf("csro: report of %zu run%s with %zu figures in %s\n", runs.size(),

@@ -22,7 +22,8 @@ constexpr LearnerShape learner_shape(std::string_view env) {
 template <class E>
 struct LearnerDims {
   static constexpr LearnerShape kShape = learner_shape(E::kName);
-  using type = meta::Dims<E::kObsDim, E::kActDim, kShape.latent, kShape.next_obs_in_context, 16, 1024, 256>;
+  using type =
+      meta::Dims<E::kObsDim, E::kActDim, kShape.latent, kShape.next_obs_in_context, 16, 1024, 256>;
 };
 
 }  // namespace csro::app

@@ -18,17 +18,24 @@ compare::Transfer meta_test_on_backends(const fs::path& run_dir, const std::stri
                                         const std::vector<std::string>& backends, int threads) {
   const fs::path file = run_dir / "config.toml";
   if (!fs::exists(file))
-    throw Error({.file = file.string(), .key = "--meta-run",
-                 .expected = "the directory of a finished csro run (config.toml, checkpoints/latest.ckpt)",
-                 .found = "no such file"});
+    throw Error(
+        {.file = file.string(),
+         .key = "--meta-run",
+         .expected = "the directory of a finished csro run (config.toml, checkpoints/latest.ckpt)",
+         .found = "no such file"});
   config::Config cfg = config::load_file(file);
   if (cfg.env.name != env)
-    throw Error({.file = file.string(), .key = "env.name", .expected = env + " (the robot being compared)",
+    throw Error({.file = file.string(),
+                 .key = "env.name",
+                 .expected = env + " (the robot being compared)",
                  .found = cfg.env.name});
   if (std::find(backends.begin(), backends.end(), cfg.env.backend) == backends.end())
-    throw Error({.file = file.string(), .key = "env.backend",
-                 .expected = "one of --backends: the run is meta-tested on its own backend too, as the baseline",
-                 .found = cfg.env.backend});
+    throw Error(
+        {.file = file.string(),
+         .key = "env.backend",
+         .expected =
+             "one of --backends: the run is meta-tested on its own backend too, as the baseline",
+         .found = cfg.env.backend});
   cfg.util.threads = threads;
 
   compare::Transfer t;
@@ -54,7 +61,8 @@ compare::Transfer meta_test_on_backends(const fs::path& run_dir, const std::stri
             row.offline = s.mean[static_cast<int>(eval::Protocol::offline)];
             row.prior = s.mean[static_cast<int>(eval::Protocol::prior)];
             for (const auto& ts : s.per_task)
-              row.np_online_per_task.push_back(ts.by_protocol[static_cast<int>(eval::Protocol::np_online)]);
+              row.np_online_per_task.push_back(
+                  ts.by_protocol[static_cast<int>(eval::Protocol::np_online)]);
             t.per_backend.push_back(std::move(row));
           }
         });

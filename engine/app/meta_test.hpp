@@ -15,7 +15,8 @@ namespace csro::app {
 // datasets its config names); its config.toml, not the compared config, says what was trained.
 // env: the compared robot (the run must be of it); backends: those compared, which must include
 // the run's own; threads: for the evaluation only (results do not depend on it).
-compare::Transfer meta_test_on_backends(const std::filesystem::path& run_dir, const std::string& env,
+compare::Transfer meta_test_on_backends(const std::filesystem::path& run_dir,
+                                        const std::string& env,
                                         const std::vector<std::string>& backends, int threads);
 
 }  // namespace csro::app

@@ -1,13 +1,13 @@
 #include "engine/collect/collect.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
@@ -29,7 +29,9 @@ namespace {
   throw Error(info);
 }
 
-std::string task_name(int task) { return fmt::format("task_{:02d}", task); }
+std::string task_name(int task) {
+  return fmt::format("task_{:02d}", task);
+}
 
 constexpr std::string_view kLogHeader = "task,label,step,det_return,sample_return_mean\n";
 
@@ -99,12 +101,15 @@ void check_data_dir(const config::Config& cfg) {
   }
 }
 
-std::unique_ptr<DirLock> lock_shared_collection(const config::Config& cfg, const fs::path& run_dir) {
+std::unique_ptr<DirLock> lock_shared_collection(const config::Config& cfg,
+                                                const fs::path& run_dir) {
   if (cfg.data.dir.empty()) return nullptr;
   std::error_code ec;
   if (fs::equivalent(cfg.data.dir, run_dir, ec)) return nullptr;  // one directory, one lock
-  auto lock = std::make_unique<DirLock>(cfg.data.dir, "csro collect into data.dir", DirLock::Wait::yes);
-  for (const char* sub : {"", "behavior", "datasets"}) remove_stale_temporaries(fs::path(cfg.data.dir) / sub);
+  auto lock =
+      std::make_unique<DirLock>(cfg.data.dir, "csro collect into data.dir", DirLock::Wait::yes);
+  for (const char* sub : {"", "behavior", "datasets"})
+    remove_stale_temporaries(fs::path(cfg.data.dir) / sub);
   return lock;
 }
 
@@ -194,8 +199,8 @@ std::vector<int> parse_task_list(const std::string& text) {
 }
 
 std::string encode_timing(const TaskTiming& t) {
-  std::string s = fmt::format("{} {} {} {} {} {} {}", t.task, t.env_steps, t.updates, t.wall_seconds,
-                              t.update_seconds, t.update_flops, t.eval_wall.size());
+  std::string s = fmt::format("{} {} {} {} {} {} {}", t.task, t.env_steps, t.updates,
+                              t.wall_seconds, t.update_seconds, t.update_flops, t.eval_wall.size());
   for (const auto& [label, sec] : t.eval_wall) s += fmt::format(" {} {}", label, sec);
   return s;
 }
@@ -204,7 +209,8 @@ TaskTiming decode_timing(const std::string& text) {
   TaskTiming t;
   std::istringstream in(text);
   std::size_t n = 0;
-  in >> t.task >> t.env_steps >> t.updates >> t.wall_seconds >> t.update_seconds >> t.update_flops >> n;
+  in >> t.task >> t.env_steps >> t.updates >> t.wall_seconds >> t.update_seconds >>
+      t.update_flops >> n;
   for (std::size_t i = 0; i < n && in; ++i) {
     std::int64_t label = 0;
     double sec = 0.0;

@@ -81,14 +81,15 @@ namespace csro::collect {
 // The env's task family as [env] states it; collection, training and evaluation all build their
 // env from this, so they see the same tasks.
 inline envs::TaskFamily task_family(const config::EnvConfig& e) {
-  return {.n_tasks = e.n_tasks, .randomize = e.randomize_tasks,
+  return {.n_tasks = e.n_tasks,
+          .randomize = e.randomize_tasks,
           .seed = static_cast<std::uint64_t>(e.task_seed)};
 }
 
 struct Options {
-  bool progress = true;              // draw a Progress bar on progress_out
+  bool progress = true;  // draw a Progress bar on progress_out
   std::FILE* progress_out = stderr;
-  std::vector<int> tasks;            // the tasks to collect (a shard); empty = all env.n_tasks
+  std::vector<int> tasks;  // the tasks to collect (a shard); empty = all env.n_tasks
   // all_ranks: spread the tasks over the ranks of an MPI job (collective; rank 0 writes the
   // summaries); this_process inside a unit of a larger job (a sweep's run)
   dist::Reach reach = dist::Reach::this_process;
@@ -97,27 +98,27 @@ struct Options {
 // One evaluation of one task's behaviour policy.
 struct EvalRow {
   int task = 0;
-  std::int64_t label = 0;          // S
-  std::int64_t step = 0;           // the env step count when it ran
-  double det_return = 0.0;         // mean over det_eval_episodes (NaN if none)
-  double sample_return_mean = 0.0; // mean over sample_eval_episodes (NaN if not in the dataset)
+  std::int64_t label = 0;           // S
+  std::int64_t step = 0;            // the env step count when it ran
+  double det_return = 0.0;          // mean over det_eval_episodes (NaN if none)
+  double sample_return_mean = 0.0;  // mean over sample_eval_episodes (NaN if not in the dataset)
 };
 
 // Wall-clock figures of one task run now (not written for skipped tasks).
 struct TaskTiming {
   int task = 0;
-  std::int64_t env_steps = 0;     // training steps (evaluation steps excluded)
+  std::int64_t env_steps = 0;  // training steps (evaluation steps excluded)
   std::int64_t updates = 0;
-  double wall_seconds = 0.0;      // the whole task, evaluation and files included
-  double update_seconds = 0.0;    // inside SacAgent::update
-  double update_flops = 0.0;      // dense-layer FLOPs of all updates
+  double wall_seconds = 0.0;    // the whole task, evaluation and files included
+  double update_seconds = 0.0;  // inside SacAgent::update
+  double update_flops = 0.0;    // dense-layer FLOPs of all updates
   std::vector<std::pair<std::int64_t, double>> eval_wall;  // (label, seconds since task start)
 };
 
 struct Result {
-  std::vector<EvalRow> rows;        // every task, sorted by (task, label)
-  std::vector<TaskTiming> timing;   // tasks run now, by task
-  std::vector<int> skipped;         // tasks found complete
+  std::vector<EvalRow> rows;       // every task, sorted by (task, label)
+  std::vector<TaskTiming> timing;  // tasks run now, by task
+  std::vector<int> skipped;        // tasks found complete
   double wall_seconds = 0.0;
   // totals over the tasks run now; update_gflops = flops / summed update seconds (per core)
   std::int64_t env_steps = 0, updates = 0;
@@ -140,14 +141,16 @@ std::string dataset_hash(const config::Config& cfg);
 // The sorted union of the labels of data.train_epoch and data.eval_epoch.
 std::vector<std::int64_t> dataset_labels(const config::Config& cfg);
 // data.dir, or run_dir when it is "": where every output of collection goes.
-std::filesystem::path collection_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
+std::filesystem::path collection_dir(const config::Config& cfg,
+                                     const std::filesystem::path& run_dir);
 // data.dir, when set, must be a directory or not exist yet (csro::Error naming data.dir).
 void check_data_dir(const config::Config& cfg);
 // A shared collection (data.dir, not run_dir itself) is locked for the whole collection, waiting
 // for whoever holds it (a run that waited then finds the tasks done), and its leftover
 // temporaries are cleared under that lock. Null when there is no shared collection: run_dir's
 // own lock (held by the command) covers it.
-std::unique_ptr<DirLock> lock_shared_collection(const config::Config& cfg, const std::filesystem::path& run_dir);
+std::unique_ptr<DirLock> lock_shared_collection(const config::Config& cfg,
+                                                const std::filesystem::path& run_dir);
 std::filesystem::path dataset_dir(const config::Config& cfg, const std::filesystem::path& run_dir);
 std::filesystem::path dataset_path(const config::Config& cfg, const std::filesystem::path& run_dir,
                                    int task);
@@ -249,8 +252,9 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
       const envs::StepResult<S> r = env.step(a);
       ret += static_cast<double>(r.reward);
       if (data)
-        data->add({obs.data(), static_cast<std::size_t>(S)}, {a.data(), static_cast<std::size_t>(A)},
-                  r.reward, {r.obs.data(), static_cast<std::size_t>(S)}, label);
+        data->add({obs.data(), static_cast<std::size_t>(S)},
+                  {a.data(), static_cast<std::size_t>(A)}, r.reward,
+                  {r.obs.data(), static_cast<std::size_t>(S)}, label);
       obs = r.obs;
       if (r.terminated || r.truncated) {
         if (data) data->end_trajectory(r.truncated && !r.terminated);
@@ -286,8 +290,8 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
       w.write(checkpoint_path(run_dir, task, label));
     }
     out.rows.push_back(row);
-    out.timing.eval_wall.emplace_back(
-        label, std::chrono::duration<double>(Clock::now() - start).count());
+    out.timing.eval_wall.emplace_back(label,
+                                      std::chrono::duration<double>(Clock::now() - start).count());
   };
 
   // the first pending label: the smallest positive multiple of eval_every >= seed_steps
@@ -342,8 +346,8 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
 }
 
 template <envs::Env E, int H>
-Result collect_with(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
-                    const Options& opt) {
+Result collect_with(const config::Config& cfg, ThreadPool& pool,
+                    const std::filesystem::path& run_dir, const Options& opt) {
   const auto start = std::chrono::steady_clock::now();
   const std::filesystem::path cdir = collection_dir(cfg, run_dir);
   const bool spread = opt.reach == dist::Reach::all_ranks && dist::distributed();
@@ -361,8 +365,10 @@ Result collect_with(const config::Config& cfg, ThreadPool& pool, const std::file
     std::filesystem::create_directories(cdir / "behavior");
     std::string todo;
     for (int t : tasks) {
-      if (task_done(cfg, cdir, t, hash)) result.skipped.push_back(t);
-      else todo += std::to_string(t) + " ";
+      if (task_done(cfg, cdir, t, hash))
+        result.skipped.push_back(t);
+      else
+        todo += std::to_string(t) + " ";
     }
     return todo;
   };
@@ -377,9 +383,11 @@ Result collect_with(const config::Config& cfg, ThreadPool& pool, const std::file
   StepMeter task_meter(spread && dist::is_root() ? opt : quiet, total_steps);
   const dist::Job job{
       .units = todo.size(),
-      .work = [&](std::size_t i) {
-        return encode_timing(run_task<E, H>(cfg, cdir, todo[i], hash, labels, step_meter).timing);
-      },
+      .work =
+          [&](std::size_t i) {
+            return encode_timing(
+                run_task<E, H>(cfg, cdir, todo[i], hash, labels, step_meter).timing);
+          },
       .name = [&](std::size_t i) { return "task " + std::to_string(todo[i]); },
       .on_done = [&](const dist::UnitRecord&, std::size_t) { task_meter.add(steps_per_task); }};
   const std::vector<dist::UnitRecord> records = dist::run_units(job, pool, opt.reach);
@@ -402,10 +410,13 @@ Result collect_with(const config::Config& cfg, ThreadPool& pool, const std::file
     if (spread) write_file_atomic(cdir / "mpi_assignment.csv", dist::assignment_csv(job, records));
     return std::string();
   };
-  if (spread) dist::decide_on_root(summarise);
-  else summarise();
-  const std::string note = todo.empty() ? "all tasks already collected"
-                                        : "update " + std::to_string(result.update_gflops()) + " GFLOP/s";
+  if (spread)
+    dist::decide_on_root(summarise);
+  else
+    summarise();
+  const std::string note = todo.empty()
+                               ? "all tasks already collected"
+                               : "update " + std::to_string(result.update_gflops()) + " GFLOP/s";
   step_meter.finish(note);
   task_meter.finish(note);
   return result;
@@ -416,11 +427,11 @@ Result dispatch_hidden(const config::Config& cfg, ThreadPool& pool,
                        const std::filesystem::path& run_dir, const Options& opt,
                        std::index_sequence<I...>) {
   Result r;
-  const bool found = ((cfg.collect.hidden_size == rl::kSacHiddenWidths[I]
-                           ? (r = collect_with<E, rl::kSacHiddenWidths[I]>(cfg, pool, run_dir, opt),
-                              true)
-                           : false) ||
-                      ...);
+  const bool found =
+      ((cfg.collect.hidden_size == rl::kSacHiddenWidths[I]
+            ? (r = collect_with<E, rl::kSacHiddenWidths[I]>(cfg, pool, run_dir, opt), true)
+            : false) ||
+       ...);
   CSRO_ASSERT(found);  // check_config rejected every other width
   return r;
 }
@@ -445,14 +456,14 @@ void check_config_for(const config::Config& cfg) {
 }
 
 // Collects every task's dataset (env.n_tasks tasks, train and test alike, or opt.tasks); see the
-// header comment. collect.csv then lists the tasks collected by this call. Throws csro::Error on a bad config, a dataset of another config or an I/O failure.
+// header comment. collect.csv then lists the tasks collected by this call. Throws csro::Error on a
+// bad config, a dataset of another config or an I/O failure.
 template <envs::Env E>
 Result collect(const config::Config& cfg, ThreadPool& pool, const std::filesystem::path& run_dir,
                const Options& opt = {}) {
   check_config_for<E>(cfg);
-  return detail::dispatch_hidden<E>(
-      cfg, pool, run_dir, opt,
-      std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});
+  return detail::dispatch_hidden<E>(cfg, pool, run_dir, opt,
+                                    std::make_index_sequence<std::size(rl::kSacHiddenWidths)>{});
 }
 
 }  // namespace csro::collect

@@ -68,7 +68,9 @@ class SimOf final : public Sim {
   int max_steps() const noexcept override { return E::kMaxSteps; }
   void set_task(int task) override { env_.set_task(task); }
   void reset(envs::UniformSource noise) override { obs_ = env_.reset(noise); }
-  void get_state(std::span<float> qpos, std::span<float> qvel) const override { env_.get_state(qpos, qvel); }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const override {
+    env_.get_state(qpos, qvel);
+  }
   void set_state(std::span<const float> qpos, std::span<const float> qvel) override {
     env_.set_state(qpos, qvel);
   }
@@ -79,7 +81,9 @@ class SimOf final : public Sim {
     obs_ = r.obs;
     return {r.reward, r.terminated, r.truncated};
   }
-  std::span<const float> obs() const noexcept override { return {obs_.data(), static_cast<std::size_t>(E::kObsDim)}; }
+  std::span<const float> obs() const noexcept override {
+    return {obs_.data(), static_cast<std::size_t>(E::kObsDim)};
+  }
 
  private:
   E env_;
@@ -90,9 +94,9 @@ class SimOf final : public Sim {
 using Policy = std::function<void(std::span<const float> obs, std::span<float> action)>;
 
 struct Options {
-  int sequences = 4;   // random open-loop sequences, besides the reference trace
-  int horizon = 0;     // env steps per sequence; 0 = the env's max_steps
-  int episodes = 5;    // per test task, for the returns
+  int sequences = 4;  // random open-loop sequences, besides the reference trace
+  int horizon = 0;    // env steps per sequence; 0 = the env's max_steps
+  int episodes = 5;   // per test task, for the returns
   std::uint64_t seed = 0;
   std::vector<int> tasks;  // the tasks returns are measured on (the config's test tasks)
 };
@@ -104,7 +108,7 @@ struct Divergence {
 };
 
 struct ReturnStats {
-  std::string backend, policy;  // policy: "random" or "trained"
+  std::string backend, policy;   // policy: "random" or "trained"
   std::vector<double> per_task;  // mean return per task of Options::tasks
   double mean = 0.0, std = 0.0;  // over every episode
   int episodes = 0;
@@ -120,7 +124,7 @@ struct TransferStats {
 struct Transfer {
   std::string run_dir, algo, trained_on;  // trained_on: the run's env.backend
   std::int64_t seed = 0;
-  std::vector<int> tasks;                 // the run's test tasks
+  std::vector<int> tasks;                  // the run's test tasks
   std::vector<TransferStats> per_backend;  // in the order of Result::backends
   const TransferStats& source() const;     // the row of trained_on
 };
@@ -129,8 +133,8 @@ struct Result {
   std::string env;
   std::vector<std::string> backends;
   int horizon = 0, sequences = 0;
-  std::vector<Divergence> rest;    // the reference trace (sequence 0)
-  std::vector<Divergence> random;  // mean over the random sequences
+  std::vector<Divergence> rest;                  // the reference trace (sequence 0)
+  std::vector<Divergence> random;                // mean over the random sequences
   std::vector<std::vector<double>> rest_height;  // per backend: root height after each step
   std::vector<ReturnStats> returns;
   std::vector<int> tasks;

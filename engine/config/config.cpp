@@ -266,9 +266,9 @@ class Loader {
   Loader& operator=(const Loader&) = delete;
 
   void apply_file(const fs::path& path, const std::string& named_by) {
-    const std::string what = named_by.empty()
-                                 ? std::string("a TOML config file")
-                                 : fmt::format("a TOML config file (named by 'base' in {})", named_by);
+    const std::string what =
+        named_by.empty() ? std::string("a TOML config file")
+                         : fmt::format("a TOML config file (named by 'base' in {})", named_by);
     apply_text(read_text_file(path, kMaxConfigBytes, what), path);
   }
 

@@ -82,17 +82,17 @@ inline constexpr std::int64_t kBig = 1'000'000'000'000;  // "no practical upper 
 // ---- [env]: the task family and the facts of its environment (environments.md 1-2) --------
 
 struct EnvConfig {
-  std::string name = "";         ///< task family: point_robot | cheetah_vel | ... ("" = none yet)
-  std::string backend = "none";  ///< physics engine: box2d | ode | mujoco | none (point robot)
-  int n_tasks = 40;              ///< tasks in the family (env_params.n_tasks)
-  int n_train_tasks = 30;        ///< meta-training tasks
-  int n_eval_tasks = 10;         ///< meta-test tasks
-  bool interpolation = true;     ///< test tasks interleaved with training ones (spec 6.3)
-  bool randomize_tasks = false;  ///< env_params.randomize_tasks: sample the task parameters
+  std::string name = "";          ///< task family: point_robot | cheetah_vel | ... ("" = none yet)
+  std::string backend = "none";   ///< physics engine: box2d | ode | mujoco | none (point robot)
+  int n_tasks = 40;               ///< tasks in the family (env_params.n_tasks)
+  int n_train_tasks = 30;         ///< meta-training tasks
+  int n_eval_tasks = 10;          ///< meta-test tasks
+  bool interpolation = true;      ///< test tasks interleaved with training ones (spec 6.3)
+  bool randomize_tasks = false;   ///< env_params.randomize_tasks: sample the task parameters
   std::int64_t task_seed = 1234;  ///< seed of the task sampler when randomize_tasks (spec 2.7)
-  int max_path_length = 200;     ///< P: episode limit (= max_episode_steps)
-  int obs_dim = 0;               ///< S: observation width; 0 = not stated, use the compiled spec
-  int act_dim = 0;               ///< A: action width; 0 = not stated, use the compiled spec
+  int max_path_length = 200;      ///< P: episode limit (= max_episode_steps)
+  int obs_dim = 0;                ///< S: observation width; 0 = not stated, use the compiled spec
+  int act_dim = 0;                ///< A: action width; 0 = not stated, use the compiled spec
 
   bool operator==(const EnvConfig&) const = default;
 };
@@ -157,12 +157,12 @@ struct AlgoConfig {
   double club_loss_weight = 25.0;  ///< w_club: weight of L_minMI (the paper's lambda, see configs)
   double z_loss_weight = 10.0;     ///< w_z: weight of L_maxMI
   double kl_lambda = 0.1;          ///< offpearl: weight of the KL of the posterior to the prior
-  double kl_prior_std = 0.05;      ///< offpearl: the prior's std s_p (FOCAL/CSRO helper; PEARL uses 1)
-  bool allow_backward_z = false;   ///< let RL losses reach the encoder
-  int num_steps_per_eval = 600;    ///< E: env steps per meta-test run
-  int num_exp_traj_eval = 2;       ///< K: z is first inferred after K*P steps
-  int num_evals = 2;               ///< meta-test runs per test task and protocol
-  int np_random_steps = -1;        ///< t_r: uniform-action steps of the Np protocol; -1 = E/2
+  double kl_prior_std = 0.05;  ///< offpearl: the prior's std s_p (FOCAL/CSRO helper; PEARL uses 1)
+  bool allow_backward_z = false;  ///< let RL losses reach the encoder
+  int num_steps_per_eval = 600;   ///< E: env steps per meta-test run
+  int num_exp_traj_eval = 2;      ///< K: z is first inferred after K*P steps
+  int num_evals = 2;              ///< meta-test runs per test task and protocol
+  int np_random_steps = -1;       ///< t_r: uniform-action steps of the Np protocol; -1 = E/2
 
   bool operator==(const AlgoConfig&) const = default;
 };
@@ -221,9 +221,10 @@ inline void describe(AlgoConfig& c, FieldList& f) {
 // ---- [data]: which offline transitions exist and which are loaded (spec 7.1-7.2) -----------
 
 struct DataConfig {
-  std::string dir = "";  ///< collection folder (datasets/, behavior/, collect.csv); "" = the run dir
-  bool sample = true;    ///< load the stochastic rollouts (trj_evalsample), not eval
-  int n_trj = 50;        ///< trajectories loaded per behaviour checkpoint
+  std::string dir =
+      "";              ///< collection folder (datasets/, behavior/, collect.csv); "" = the run dir
+  bool sample = true;  ///< load the stochastic rollouts (trj_evalsample), not eval
+  int n_trj = 50;      ///< trajectories loaded per behaviour checkpoint
   std::vector<std::int64_t> train_epoch{100'000, 1'000'000,
                                         50'000};  ///< checkpoint labels [start, stop, step)
   std::vector<std::int64_t> eval_epoch{100'000, 1'000'000, 50'000};  ///< same, for the test tasks
@@ -244,10 +245,10 @@ inline void describe(DataConfig& c, FieldList& f) {
 // ---- [collect]: one SAC behaviour agent per task (spec 7.1, Yarats' pytorch_sac) -----------
 
 struct CollectConfig {
-  std::int64_t seed = 0;                       ///< root of the collection's RNG streams (not util.seed)
-  int hidden_size = 1024;                      ///< width of the actor and critic hidden layers
-  int hidden_layers = 2;                       ///< hidden layers of the actor and of each critic
-  double lr = 1e-4;                            ///< Adam lr of actor, critics and log-temperature
+  std::int64_t seed = 0;   ///< root of the collection's RNG streams (not util.seed)
+  int hidden_size = 1024;  ///< width of the actor and critic hidden layers
+  int hidden_layers = 2;   ///< hidden layers of the actor and of each critic
+  double lr = 1e-4;        ///< Adam lr of actor, critics and log-temperature
   std::vector<double> adam_betas{0.9, 0.999};  ///< Adam (beta1, beta2)
   int batch_size = 1024;                       ///< SAC minibatch
   double discount = 0.99;                      ///< SAC gamma

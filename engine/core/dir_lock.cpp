@@ -1,17 +1,16 @@
 #include "engine/core/dir_lock.hpp"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
+#include <signal.h>
 #include <string>
+#include <sys/file.h>
 #include <system_error>
 #include <thread>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -20,7 +19,9 @@
 namespace csro {
 namespace {
 
-bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+bool process_alive(long pid) {
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
 
 // what the holder wrote ("pid 123: csro run x.toml"). A holder that has just taken the lock writes
 // its line within microseconds, over the last holder's: an empty file, or the line of a process
@@ -32,7 +33,8 @@ std::string read_holder(int fd) {
     const std::string s = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
     long pid = 0;
     const auto end = s.find('\n');
-    if (end != std::string::npos && std::sscanf(s.c_str(), "pid %ld:", &pid) == 1 && process_alive(pid))
+    if (end != std::string::npos && std::sscanf(s.c_str(), "pid %ld:", &pid) == 1 &&
+        process_alive(pid))
       return s.substr(0, end);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -40,7 +42,9 @@ std::string read_holder(int fd) {
 }
 
 [[noreturn]] void fail(const std::filesystem::path& file, const std::string& what, int err) {
-  throw Error({.file = file.string(), .message = fmt::format("{}: {}", what, std::strerror(err)), .exit_code = 1});
+  throw Error({.file = file.string(),
+               .message = fmt::format("{}: {}", what, std::strerror(err)),
+               .exit_code = 1});
 }
 
 }  // namespace
@@ -49,7 +53,9 @@ DirLock::DirLock(const std::filesystem::path& dir, const std::string& purpose, W
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
-    throw Error({.file = dir.string(), .message = "cannot create the directory: " + ec.message(), .exit_code = 1});
+    throw Error({.file = dir.string(),
+                 .message = "cannot create the directory: " + ec.message(),
+                 .exit_code = 1});
   const std::filesystem::path file = dir / kFileName;
   fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0 && errno == EROFS) {
@@ -69,12 +75,14 @@ DirLock::DirLock(const std::filesystem::path& dir, const std::string& purpose, W
     if (wait == Wait::no) {
       ::close(fd_);
       throw Error({.file = dir.string(),
-                   .message = fmt::format("the directory is in use by {} (its lock {}); wait for it to finish, "
-                                          "pass --wait-lock to wait, or use another directory",
-                                          holder, file.string()),
+                   .message = fmt::format(
+                       "the directory is in use by {} (its lock {}); wait for it to finish, "
+                       "pass --wait-lock to wait, or use another directory",
+                       holder, file.string()),
                    .exit_code = 1});
     }
-    // the threads of one process (a sweep's runs sharing its collection) wait for each other quietly
+    // the threads of one process (a sweep's runs sharing its collection) wait for each other
+    // quietly
     if (holder.rfind(fmt::format("pid {}:", ::getpid()), 0) != 0)
       std::fprintf(stderr, "csro: waiting for %s, which holds %s\n", holder.c_str(), file.c_str());
     int rc;

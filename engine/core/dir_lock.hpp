@@ -19,8 +19,8 @@ class DirLock {
 
   // Creates `dir` if needed and takes its lock. Held by another process: with Wait::no, throws
   // csro::Error (exit code 1) naming the directory and the holder's pid; with Wait::yes, says on
-  // stderr that it waits (and for whom), then blocks until the holder is done. `purpose` is what the
-  // holder records, e.g. "csro run configs/x.toml".
+  // stderr that it waits (and for whom), then blocks until the holder is done. `purpose` is what
+  // the holder records, e.g. "csro run configs/x.toml".
   DirLock(const std::filesystem::path& dir, const std::string& purpose, Wait wait);
   ~DirLock();
   DirLock(const DirLock&) = delete;

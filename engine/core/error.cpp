@@ -1,8 +1,8 @@
 #include "engine/core/error.hpp"
 
-#include <fmt/format.h>
-
 #include <utility>
+
+#include <fmt/format.h>
 
 namespace csro {
 

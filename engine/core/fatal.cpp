@@ -21,6 +21,8 @@ void fatal(const char* fmt, ...) {
   std::abort();
 }
 
-FatalHandler set_fatal_handler(FatalHandler handler) noexcept { return g_handler.exchange(handler); }
+FatalHandler set_fatal_handler(FatalHandler handler) noexcept {
+  return g_handler.exchange(handler);
+}
 
 }  // namespace csro

@@ -16,8 +16,8 @@ FatalHandler set_fatal_handler(FatalHandler handler) noexcept;
 }  // namespace csro
 
 // Checks that stay on in every build type: the cost is a predictable branch.
-#define CSRO_ASSERT(cond, ...)                                                              \
-  do {                                                                                      \
-    if (__builtin_expect(!(cond), 0))                                                      \
-      ::csro::fatal("%s:%d: assertion '%s' failed", __FILE__, __LINE__, #cond);             \
+#define CSRO_ASSERT(cond, ...)                                                  \
+  do {                                                                          \
+    if (__builtin_expect(!(cond), 0))                                           \
+      ::csro::fatal("%s:%d: assertion '%s' failed", __FILE__, __LINE__, #cond); \
   } while (0)

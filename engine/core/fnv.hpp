@@ -14,7 +14,8 @@ inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ull;
 inline constexpr std::uint64_t kFnv1a64Prime = 0x100000001b3ull;
 
 // FNV-1a 64 of bytes; pass a previous result as `state` to hash in pieces.
-constexpr std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state = kFnv1a64Offset) noexcept {
+constexpr std::uint64_t fnv1a64(std::string_view bytes,
+                                std::uint64_t state = kFnv1a64Offset) noexcept {
   for (const char c : bytes) {
     state ^= static_cast<unsigned char>(c);
     state *= kFnv1a64Prime;
@@ -22,7 +23,8 @@ constexpr std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state = kF
   return state;
 }
 
-inline std::uint64_t fnv1a64(std::span<const std::byte> bytes, std::uint64_t state = kFnv1a64Offset) noexcept {
+inline std::uint64_t fnv1a64(std::span<const std::byte> bytes,
+                             std::uint64_t state = kFnv1a64Offset) noexcept {
   for (const std::byte b : bytes) {
     state ^= static_cast<std::uint8_t>(b);
     state *= kFnv1a64Prime;

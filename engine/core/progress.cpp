@@ -1,11 +1,11 @@
 #include "engine/core/progress.hpp"
 
-#include <fmt/format.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <unistd.h>
+
+#include <fmt/format.h>
 
 namespace csro {
 
@@ -13,7 +13,11 @@ Progress::Progress(std::string_view stage, std::uint64_t total, std::FILE* out)
     : Progress(stage, total, out, out && isatty(fileno(out)) == 1) {}
 
 Progress::Progress(std::string_view stage, std::uint64_t total, std::FILE* out, bool interactive)
-    : stage_(stage), total_(total), out_(out), interactive_(interactive), start_(Clock::now()),
+    : stage_(stage),
+      total_(total),
+      out_(out),
+      interactive_(interactive),
+      start_(Clock::now()),
       last_draw_(start_ - std::chrono::hours(1)) {}
 
 Progress::~Progress() {
@@ -29,9 +33,11 @@ std::string Progress::format_duration(double seconds) {
 }
 
 std::string Progress::line(std::uint64_t done, double elapsed, std::string_view note) const {
-  const double frac = total_ ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total_)) : 1.0;
+  const double frac =
+      total_ ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total_)) : 1.0;
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
-  const double eta = done > 0 ? elapsed * (static_cast<double>(total_ - std::min(done, total_)) / static_cast<double>(done))
+  const double eta = done > 0 ? elapsed * (static_cast<double>(total_ - std::min(done, total_)) /
+                                           static_cast<double>(done))
                               : NAN;
   std::string bar;
   if (interactive_) {
@@ -39,9 +45,9 @@ std::string Progress::line(std::uint64_t done, double elapsed, std::string_view 
     const int filled = static_cast<int>(frac * kWidth);
     bar = fmt::format("[{:#<{}}{:.<{}}] ", "", filled, "", kWidth - filled);
   }
-  std::string out = fmt::format("{} {}{:5.1f}% {}/{} {:.1f}/s elapsed {} eta {}", stage_, bar,
-                                100.0 * frac, done, total_, rate, format_duration(elapsed),
-                                format_duration(eta));
+  std::string out =
+      fmt::format("{} {}{:5.1f}% {}/{} {:.1f}/s elapsed {} eta {}", stage_, bar, 100.0 * frac, done,
+                  total_, rate, format_duration(elapsed), format_duration(eta));
   if (!note.empty()) fmt::format_to(std::back_inserter(out), " | {}", note);
   return out;
 }

@@ -58,7 +58,9 @@ std::uint64_t Rng::next_u64() noexcept {
   return lo | (static_cast<std::uint64_t>(next_u32()) << 32);
 }
 
-float Rng::uniform() noexcept { return static_cast<float>(next_u32() >> 8) * 0x1.0p-24f; }
+float Rng::uniform() noexcept {
+  return static_cast<float>(next_u32() >> 8) * 0x1.0p-24f;
+}
 
 float Rng::uniform(float lo, float hi) noexcept {
   const float u = uniform();

@@ -22,16 +22,18 @@ std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> counter,
                                            std::array<std::uint32_t, 2> key) noexcept;
 
 // Purpose names become 64-bit stream ids at compile time.
-constexpr std::uint64_t purpose_id(std::string_view purpose) noexcept { return fnv1a64(purpose); }
+constexpr std::uint64_t purpose_id(std::string_view purpose) noexcept {
+  return fnv1a64(purpose);
+}
 
 class Rng {
  public:
   struct State {
     std::uint32_t key[2];
-    std::uint64_t block;   // next counter block
-    std::uint64_t index;   // stream index (high counter words)
+    std::uint64_t block;  // next counter block
+    std::uint64_t index;  // stream index (high counter words)
     std::uint32_t buffer[4];
-    std::uint32_t used;    // words of buffer already consumed (4 = empty)
+    std::uint32_t used;  // words of buffer already consumed (4 = empty)
     std::uint32_t has_spare;
     float spare_normal;
   };

@@ -1,11 +1,11 @@
 #include "engine/core/text_file.hpp"
 
-#include <fmt/format.h>
-
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <system_error>
+
+#include <fmt/format.h>
 
 #include "engine/core/error.hpp"
 
@@ -26,7 +26,8 @@ std::string read_text_file(const fs::path& path, std::size_t max_bytes, const st
   if (ec || size > max_bytes)
     throw Error({.file = path.string(),
                  .expected = fmt::format("{} of at most {} bytes", what, max_bytes),
-                 .found = ec ? std::string("a file whose size cannot be read") : fmt::format("{} bytes", size)});
+                 .found = ec ? std::string("a file whose size cannot be read")
+                             : fmt::format("{} bytes", size)});
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw Error({.file = path.string(),

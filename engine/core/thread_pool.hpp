@@ -23,9 +23,8 @@ class RangeFn {
  public:
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, RangeFn>>>
   RangeFn(F& f) noexcept  // NOLINT: implicit by design
-      : obj_(static_cast<void*>(&f)), call_([](void* o, std::size_t b, std::size_t e) {
-          (*static_cast<F*>(o))(b, e);
-        }) {}
+      : obj_(static_cast<void*>(&f)),
+        call_([](void* o, std::size_t b, std::size_t e) { (*static_cast<F*>(o))(b, e); }) {}
   void operator()(std::size_t b, std::size_t e) const { call_(obj_, b, e); }
 
  private:

@@ -8,14 +8,17 @@
 
 namespace csro::losses {
 namespace {
-const kernels::KernelTable& K() { return kernels::active(); }
+const kernels::KernelTable& K() {
+  return kernels::active();
+}
 }  // namespace
 
 void club_gaussian(int rows, int latent, const float* head, float* mu, float* var) {
   for (int r = 0; r < rows; ++r) {
     const float* h = head + static_cast<std::ptrdiff_t>(r) * 2 * latent;
     std::memcpy(mu + static_cast<std::ptrdiff_t>(r) * latent, h, sizeof(float) * latent);
-    K().softplus(static_cast<std::size_t>(latent), h + latent, var + static_cast<std::ptrdiff_t>(r) * latent);
+    K().softplus(static_cast<std::size_t>(latent), h + latent,
+                 var + static_cast<std::ptrdiff_t>(r) * latent);
   }
 }
 
@@ -87,8 +90,8 @@ float twin_q(int rows, const float* q1, const float* q2, const float* y, float* 
   return static_cast<float>(s1 / rows + s2 / rows);
 }
 
-float value(int rows, const float* v, const float* q1_new, const float* q2_new,
-            const float* log_pi, bool max_entropy, float* grad_v) {
+float value(int rows, const float* v, const float* q1_new, const float* q2_new, const float* log_pi,
+            bool max_entropy, float* grad_v) {
   if (rows == 0) return 0.0f;
   const float g = static_cast<float>(2.0 / rows);
   double s = 0;
@@ -102,10 +105,9 @@ float value(int rows, const float* v, const float* q1_new, const float* q2_new,
   return static_cast<float>(s / rows);
 }
 
-float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
-             const float* q2_new, const float* mean, const float* log_std, float w_mean,
-             float w_std, float* grad_log_pi, float* grad_q1, float* grad_q2, float* grad_mean,
-             float* grad_log_std) {
+float policy(int rows, int act_dim, const float* log_pi, const float* q1_new, const float* q2_new,
+             const float* mean, const float* log_std, float w_mean, float w_std, float* grad_log_pi,
+             float* grad_q1, float* grad_q2, float* grad_mean, float* grad_log_std) {
   if (rows == 0) return 0.0f;
   const float inv_rows = static_cast<float>(1.0 / rows);
   double s = 0;
@@ -126,7 +128,8 @@ float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
     grad_mean[i] += gm * mean[i];
     grad_log_std[i] += gs * log_std[i];
   }
-  const double reg = w_mean * (sm / static_cast<double>(count)) + w_std * (ss / static_cast<double>(count));
+  const double reg =
+      w_mean * (sm / static_cast<double>(count)) + w_std * (ss / static_cast<double>(count));
   return static_cast<float>(s / rows + reg);
 }
 
@@ -211,8 +214,12 @@ float kl_to_prior(int tasks, int latent, const float* mu_t, const float* var_t, 
 
 namespace {
 // the reference's soft_relu: log(1 + e^-|x|) + max(x, 0), and its derivative sigmoid(x)
-double soft_relu(double x) { return std::log1p(std::exp(-std::abs(x))) + std::max(x, 0.0); }
-double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+double soft_relu(double x) {
+  return std::log1p(std::exp(-std::abs(x))) + std::max(x, 0.0);
+}
+double sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
 }  // namespace
 
 float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, float* div,
@@ -236,9 +243,10 @@ float dual_critic(int rows, const float* c_data, const float* c_policy, const fl
   for (int k = 0; k < rows; ++k) {
     const double sp = soft_relu(c_policy[k]);
     div += -soft_relu(c_data[k]) + std::log(sp + 1e-8) + 1.0;
-    grad_data[k] = static_cast<float>(sigmoid(c_data[k]) * inv);         // d(-D)/dc_data
+    grad_data[k] = static_cast<float>(sigmoid(c_data[k]) * inv);  // d(-D)/dc_data
     grad_policy[k] = static_cast<float>(-sigmoid(c_policy[k]) / (sp + 1e-8) * inv);
-    const double c = c_interp[k], slope = std::sqrt(1e-8 + c * c), excess = std::max(slope - 1.0, 0.0);
+    const double c = c_interp[k], slope = std::sqrt(1e-8 + c * c),
+                 excess = std::max(slope - 1.0, 0.0);
     gp += excess * excess;
     grad_interp[k] = static_cast<float>(gp_weight * 2.0 * excess * (c / slope) * inv);
   }

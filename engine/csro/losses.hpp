@@ -40,17 +40,16 @@ float twin_q(int rows, const float* q1, const float* q2, const float* y, float* 
              float* grad_q2);
 
 // L_V = mean_k (V_k - sg(min(Q1,Q2)_k - log pi_k))^2   (spec 3.8, max_entropy). Writes dL/dV.
-float value(int rows, const float* v, const float* q1_new, const float* q2_new,
-            const float* log_pi, bool max_entropy, float* grad_v);
+float value(int rows, const float* v, const float* q1_new, const float* q2_new, const float* log_pi,
+            bool max_entropy, float* grad_v);
 
 // L_pi = mean_k [ log pi_k - min(Q1,Q2)_k ] + w_mean * mean(mu^2) + w_std * mean(log_std^2)
 // (spec 3.9, use_brac = false). Gradients: grad_log_pi (rows), grad_q1/grad_q2 (rows: the min
 // picks Q1 where Q1 <= Q2), and the regulariser gradients added into grad_mean / grad_log_std
 // (rows x A).
-float policy(int rows, int act_dim, const float* log_pi, const float* q1_new,
-             const float* q2_new, const float* mean, const float* log_std, float w_mean,
-             float w_std, float* grad_log_pi, float* grad_q1, float* grad_q2, float* grad_mean,
-             float* grad_log_std);
+float policy(int rows, int act_dim, const float* log_pi, const float* q1_new, const float* q2_new,
+             const float* mean, const float* log_std, float w_mean, float w_std, float* grad_log_pi,
+             float* grad_q1, float* grad_q2, float* grad_mean, float* grad_log_std);
 
 // ---- BRAC, the KL divergence in dual form (spec 3.5) ------------------------------------------
 

@@ -95,7 +95,8 @@ class Trainer {
       throw Error({.file = file, .key = key, .expected = expected, .found = std::to_string(found)});
     };
     const auto& a = cfg.algo;
-    if (a.latent_size != L) fail("algo.latent_size", std::to_string(L) + " (compiled)", a.latent_size);
+    if (a.latent_size != L)
+      fail("algo.latent_size", std::to_string(L) + " (compiled)", a.latent_size);
     if (a.net_size != D::H) fail("algo.net_size", std::to_string(D::H) + " (compiled)", a.net_size);
     if (a.encoder_size != D::EH)
       fail("algo.encoder_size", std::to_string(D::EH) + " (compiled)", a.encoder_size);
@@ -120,8 +121,8 @@ class Trainer {
   static constexpr std::size_t arena_bytes() {
     constexpr std::size_t ctx = D::kMaxCtxRows, rl = D::kMaxRlRows;
     using nn::TapeMode;
-    std::size_t b = Encoder::kArenaBytes + PearlEncoder::kArenaBytes + ClubNet::kArenaBytes + Policy::kArenaBytes +
-                    2 * QNet::kArenaBytes + 2 * VNet::kArenaBytes;
+    std::size_t b = Encoder::kArenaBytes + PearlEncoder::kArenaBytes + ClubNet::kArenaBytes +
+                    Policy::kArenaBytes + 2 * QNet::kArenaBytes + 2 * VNet::kArenaBytes;
     b += Encoder::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
     b += PearlEncoder::template Tape<D::kMaxCtxRows>::arena_bytes(TapeMode::train);
     b += PearlEncoder::template Tape<D::kMaxEvalContext>::arena_bytes(TapeMode::inference);
@@ -139,11 +140,14 @@ class Trainer {
     b += Policy::template Tape<1>::arena_bytes(TapeMode::inference);
     // plain buffers (see allocate_buffers), plus 64-byte rounding slack for each of them
     constexpr std::size_t sample = std::max(D::kMaxContext, D::kMaxBatch);
-    const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 7 * L + D::kMaxEvalContext * L +
+    const std::size_t floats = ctx * (C + D::kClubIn + 7 * L) + D::kMaxTasks * 7 * L +
+                               D::kMaxEvalContext * L +
                                rl * (2 * S + A + 2 + 2 * (S + L) + 4 * (S + A + L) + 12 * A + 6) +
-                               rl * (7 * (S + A + L) + (S + L) + 2 * S + 6 * A + 10 + 2 * D::H) + D::kMaxTasks * L +  // BRAC
+                               rl * (7 * (S + A + L) + (S + L) + 2 * S + 6 * A + 10 + 2 * D::H) +
+                               D::kMaxTasks * L +  // BRAC
                                sample * (2 * S + A + 3);
-    return b + floats * sizeof(float) + rl * A + 128 * Arena::kAlign;  // alignment slack: < 128 buffers
+    return b + floats * sizeof(float) + rl * A +
+           128 * Arena::kAlign;  // alignment slack: < 128 buffers
   }
 
   // FOCAL is this trainer without the min-MI term: algo.name = "focal" turns the CLUB net off
@@ -216,8 +220,10 @@ class Trainer {
 
     // 1-2. meta-batch without replacement, context batch, RL batch (spec 4 steps 1-2)
     draw_meta_batch(static_cast<int>(train.size()), T);
-    for (int t = 0; t < T; ++t) sample_context(*train[static_cast<std::size_t>(batch_tasks_[t])], t, N);
-    for (int t = 0; t < T; ++t) sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B, main_batch());
+    for (int t = 0; t < T; ++t)
+      sample_context(*train[static_cast<std::size_t>(batch_tasks_[t])], t, N);
+    for (int t = 0; t < T; ++t)
+      sample_rl(*train[static_cast<std::size_t>(batch_tasks_[t])], t, B, main_batch());
 
     // 3. encoder over the context; z_t = mean_j e_tj (offpearl: a sample of the task posterior)
     const float* e = nullptr;
@@ -240,7 +246,8 @@ class Trainer {
     split_policy_output(pout, rl_rows, mean_, log_std_, clamped_);
     for (int i = 0; i < rl_rows * A; ++i) eps_[i] = rng_noise_.normal();
     kernels::active().tanh_gaussian_forward(rl_rows, A, mean_, log_std_, eps_, u_, a_new_, log_pi_);
-    build_new_action_inputs(rl_rows, a_new_, x_sanz_);  // [s, a~, z]: for the dual critic now and the Q nets in 11
+    build_new_action_inputs(rl_rows, a_new_,
+                            x_sanz_);  // [s, a~, z]: for the dual critic now and the Q nets in 11
 
     // 4. critics on the data actions, V on (s, z); 7. target V on (s', z), no gradient
     const float* q1 = q1_.forward(pool, x_saz_, rl_rows, q1_tape_);
@@ -278,8 +285,9 @@ class Trainer {
     // (offpearl: L_KL now, the Q loss's share after the Q backward in 10)
     if (pearl_) {
       pearl_encoder_.zero_grad();
-      st.z_loss = losses::kl_to_prior(T, L, post_mu_, post_var_, static_cast<float>(cfg_.kl_prior_std),
-                                      static_cast<float>(cfg_.kl_lambda), grad_post_mu_, grad_post_var_);
+      st.z_loss =
+          losses::kl_to_prior(T, L, post_mu_, post_var_, static_cast<float>(cfg_.kl_prior_std),
+                              static_cast<float>(cfg_.kl_lambda), grad_post_mu_, grad_post_var_);
     } else {
       encoder_zero_grad_and_mi_terms(pool, st, T, N, e);
     }
@@ -295,7 +303,8 @@ class Trainer {
     q2_.adam_step(pool);
     if (pearl_) {
       add_q_gradient_to_posterior(T, B);
-      losses::pog_backward(T, N, L, pearl_out, var_, post_mu_, post_var_, grad_post_mu_, grad_post_var_, grad_head_);
+      losses::pog_backward(T, N, L, pearl_out, var_, post_mu_, post_var_, grad_post_mu_,
+                           grad_post_var_, grad_head_);
       pearl_encoder_.backward(pool, pearl_tape_, grad_head_, nullptr);
       pearl_encoder_.adam_step(pool);
     } else {
@@ -307,7 +316,8 @@ class Trainer {
 
  private:
   // step 9 for csro/focal: the encoder's L_minMI and L_maxMI gradients (no Adam step yet)
-  void encoder_zero_grad_and_mi_terms(ThreadPool& pool, StepStats& st, int T, int N, const float* e) noexcept {
+  void encoder_zero_grad_and_mi_terms(ThreadPool& pool, StepStats& st, int T, int N,
+                                      const float* e) noexcept {
     const int ctx_rows = T * N;
     encoder_.zero_grad();
     if (cfg_.use_club) {
@@ -344,12 +354,14 @@ class Trainer {
         }
         const int i = t * L + d;
         grad_post_mu_[i] += static_cast<float>(g);
-        grad_post_var_[i] += static_cast<float>(g * z_eps_[i] / (2.0 * std::sqrt(static_cast<double>(post_var_[i]))));
+        grad_post_var_[i] += static_cast<float>(
+            g * z_eps_[i] / (2.0 * std::sqrt(static_cast<double>(post_var_[i]))));
       }
   }
 
   // steps 11-14, the same for every algorithm
-  void finish_step(ThreadPool& pool, StepStats& st, int T, int rl_rows, const float* q1, const float* v) noexcept {
+  void finish_step(ThreadPool& pool, StepStats& st, int T, int rl_rows, const float* q1,
+                   const float* v) noexcept {
     // 11. min Q on the new actions with the updated critics
     const float* q1n = q1_.forward(pool, x_sanz_, rl_rows, q1_new_tape_);
     const float* q2n = q2_.forward(pool, x_sanz_, rl_rows, q2_new_tape_);
@@ -383,14 +395,14 @@ class Trainer {
     policy_.adam_step(pool);
     // 14. alpha: dual ascent towards the target divergence (nothing to do without BRAC)
     if (cfg_.use_brac && cfg_.train_alpha)
-      alpha_var_ += static_cast<float>(cfg_.alpha_lr * (static_cast<double>(st.divergence) - cfg_.target_divergence));
+      alpha_var_ += static_cast<float>(
+          cfg_.alpha_lr * (static_cast<double>(st.divergence) - cfg_.target_divergence));
     st.alpha = alpha();
 
     summarize(st, T, rl_rows, q1, v);
   }
 
  public:
-
   // ---- the agent at meta-test time ---------------------------------------------------------
   // The z before any context: 0 (CSRO's agent), or for offpearl a draw from N(0, I) (PEARL's
   // clear_z, baselines.md 2.3).
@@ -480,12 +492,17 @@ class Trainer {
       net("dual_critic", c_);
       const std::span<const std::byte> a = get("alpha");
       if (a.size() != sizeof alpha_var_)
-        throw Error({.file = source, .key = "alpha", .expected = "4 bytes", .found = std::to_string(a.size()) + " bytes"});
+        throw Error({.file = source,
+                     .key = "alpha",
+                     .expected = "4 bytes",
+                     .found = std::to_string(a.size()) + " bytes"});
       std::memcpy(&alpha_var_, a.data(), sizeof alpha_var_);
     }
     const std::span<const std::byte> r = get("rng");
     if (r.size() != 3 * kRngStateBytes)
-      throw Error({.file = source, .key = "rng", .expected = std::to_string(3 * kRngStateBytes) + " bytes",
+      throw Error({.file = source,
+                   .key = "rng",
+                   .expected = std::to_string(3 * kRngStateBytes) + " bytes",
                    .found = std::to_string(r.size()) + " bytes"});
     rng_tasks_ = Rng(read_rng(r.subspan(0, kRngStateBytes)));
     rng_sample_ = Rng(read_rng(r.subspan(kRngStateBytes, kRngStateBytes)));
@@ -607,11 +624,15 @@ class Trainer {
     ones_ = buf<float>(rl, "brac.ones");
     std::fill(ones_, ones_ + rl, 1.0f);
     rows_ = buf<std::uint32_t>(std::max<std::size_t>(D::kMaxContext, D::kMaxBatch), "rows");
-    s_obs_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.obs");
-    s_act_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * A, "s.act");
+    s_obs_ =
+        buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.obs");
+    s_act_ =
+        buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * A, "s.act");
     s_rew_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)), "s.rew");
-    s_next_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.next");
-    s_done_ = buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)), "s.done");
+    s_next_ =
+        buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)) * S, "s.next");
+    s_done_ =
+        buf<float>(static_cast<std::size_t>(std::max(D::kMaxContext, D::kMaxBatch)), "s.done");
   }
 
   // Partial Fisher-Yates over the training slots with the meta-batch stream (mb_replace = false).
@@ -666,7 +687,8 @@ class Trainer {
 
   // One Adam step of the dual critic on L_c (spec 3.5): rows [s, a_b, z] and [s, a~, z] given,
   // the interpolated [s, a~ + u (a_b - a~), z] with u ~ U(0, 1) built here; a~ and z detached.
-  float dual_critic_step(ThreadPool& pool, const float* x_data, const float* x_policy, int rows) noexcept {
+  float dual_critic_step(ThreadPool& pool, const float* x_data, const float* x_policy,
+                         int rows) noexcept {
     constexpr int W = S + A + L;
     const std::ptrdiff_t block = static_cast<std::ptrdiff_t>(rows) * W;
     std::memcpy(x_c_, x_data, sizeof(float) * block);
@@ -683,8 +705,8 @@ class Trainer {
     const float* c = c_.forward(pool, x_c_, 3 * rows, c_tape_);
     constexpr float kGpWeight = 5.0f;  // spec 3.5
     const bool true_gp = cfg_.true_gradient_penalty;
-    float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, true_gp ? 0.0f : kGpWeight, grad_c_,
-                                     grad_c_ + rows, grad_c_ + 2 * rows);
+    float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, true_gp ? 0.0f : kGpWeight,
+                                     grad_c_, grad_c_ + rows, grad_c_ + 2 * rows);
     c_.zero_grad();
     c_.backward(pool, c_tape_, grad_c_, nullptr);
     if (true_gp) {
@@ -704,7 +726,8 @@ class Trainer {
   void extra_policy_actions(ThreadPool& pool, int T, int B) noexcept {
     const float* z = z_;
     if (pearl_) {
-      for (int i = 0; i < T * L; ++i) x_z_[i] = post_mu_[i] + std::sqrt(post_var_[i]) * rng_noise_.normal();
+      for (int i = 0; i < T * L; ++i)
+        x_z_[i] = post_mu_[i] + std::sqrt(post_var_[i]) * rng_noise_.normal();
       z = x_z_;
     }
     const int rows = T * B;
@@ -712,7 +735,8 @@ class Trainer {
     const float* out = policy_.forward(pool, x_extra_sz_, rows, extra_policy_tape_);
     split_policy_output(out, rows, x_mean_, x_log_std_, nullptr);
     for (int i = 0; i < rows * A; ++i) x_eps_[i] = rng_noise_.normal();
-    kernels::active().tanh_gaussian_forward(rows, A, x_mean_, x_log_std_, x_eps_, x_u_, x_anew_, x_log_pi_);
+    kernels::active().tanh_gaussian_forward(rows, A, x_mean_, x_log_std_, x_eps_, x_u_, x_anew_,
+                                            x_log_pi_);
     build_new_action_inputs(rows, x_anew_, x_extra_sanz_);
   }
 
@@ -725,7 +749,8 @@ class Trainer {
     for (int k = 0; k < rows; ++k) grad_cdiv_[k] = scale * grad_div_[k];
     c_.backward_input(pool, c_policy_tape_, grad_cdiv_, grad_xc_);
     for (int k = 0; k < rows; ++k)
-      for (int i = 0; i < A; ++i) grad_a_[k * A + i] += grad_xc_[static_cast<std::ptrdiff_t>(k) * W + S + i];
+      for (int i = 0; i < A; ++i)
+        grad_a_[k * A + i] += grad_xc_[static_cast<std::ptrdiff_t>(k) * W + S + i];
   }
 
   // out_t = mean_j e_tj, summed in j order then scaled by 1/N (reference: torch.mean)
@@ -746,8 +771,8 @@ class Trainer {
   // The nets' input rows of an RL batch, z_t (z: T x L) repeated over task t's B rows:
   // [s, z] -> sz, [s', z] -> next_z (skipped when nullptr), [s, a_b, z] -> saz and a copy into
   // sanz, whose action columns build_new_action_inputs fills with a~.
-  void build_rl_inputs(int T, int B, const RlBatch& from, const float* z_all, float* sz_out, float* next_z,
-                       float* saz_out, float* sanz_out) noexcept {
+  void build_rl_inputs(int T, int B, const RlBatch& from, const float* z_all, float* sz_out,
+                       float* next_z, float* saz_out, float* sanz_out) noexcept {
     for (int t = 0; t < T; ++t) {
       const float* z = z_all + t * L;
       for (int b = 0; b < B; ++b) {
@@ -771,7 +796,8 @@ class Trainer {
 
   static void build_new_action_inputs(int rows, const float* a_new, float* sanz) noexcept {
     for (int k = 0; k < rows; ++k)
-      std::memcpy(sanz + static_cast<std::ptrdiff_t>(k) * (S + A + L) + S, a_new + k * A, sizeof(float) * A);
+      std::memcpy(sanz + static_cast<std::ptrdiff_t>(k) * (S + A + L) + S, a_new + k * A,
+                  sizeof(float) * A);
   }
 
   // the policy's 2A outputs -> mean (A) and log-std clamped to [-20, 0] (A); clamped (optional)
@@ -852,7 +878,8 @@ class Trainer {
   float *ctx_ = nullptr, *ctx_sa_ = nullptr, *mu_ = nullptr, *var_ = nullptr;
   float *club_scratch_ = nullptr, *grad_head_ = nullptr, *grad_e_ = nullptr;
   float *z_ = nullptr, *grad_z_ = nullptr;
-  float *post_mu_ = nullptr, *post_var_ = nullptr, *grad_post_mu_ = nullptr, *grad_post_var_ = nullptr;
+  float *post_mu_ = nullptr, *post_var_ = nullptr, *grad_post_mu_ = nullptr,
+        *grad_post_var_ = nullptr;
   float *z_eps_ = nullptr, *eval_var_ = nullptr;
   float *obs_ = nullptr, *act_ = nullptr, *rew_ = nullptr, *next_obs_ = nullptr, *done_ = nullptr;
   float *x_sz_ = nullptr, *x_next_z_ = nullptr, *x_saz_ = nullptr, *x_sanz_ = nullptr;
@@ -861,18 +888,22 @@ class Trainer {
   float *log_pi_ = nullptr, *y_ = nullptr;
   float *grad_q1_ = nullptr, *grad_q2_ = nullptr, *grad_v_ = nullptr, *grad_log_pi_ = nullptr;
   float *grad_x1_ = nullptr, *grad_x2_ = nullptr, *grad_a_ = nullptr;
-  float *grad_mean_ = nullptr, *grad_log_std_ = nullptr, *reg_mean_ = nullptr, *reg_log_std_ = nullptr;
+  float *grad_mean_ = nullptr, *grad_log_std_ = nullptr, *reg_mean_ = nullptr,
+        *reg_log_std_ = nullptr;
   float* grad_pout_ = nullptr;
   float alpha_var_ = 0.0f;  // BRAC alpha before clipping
   float *x_c_ = nullptr, *grad_c_ = nullptr;
-  float *x_obs_ = nullptr, *x_act_ = nullptr, *x_rew_ = nullptr, *x_next_ = nullptr, *x_done_ = nullptr;
+  float *x_obs_ = nullptr, *x_act_ = nullptr, *x_rew_ = nullptr, *x_next_ = nullptr,
+        *x_done_ = nullptr;
   float *x_extra_sz_ = nullptr, *x_extra_saz_ = nullptr, *x_extra_sanz_ = nullptr;
-  float *x_mean_ = nullptr, *x_log_std_ = nullptr, *x_eps_ = nullptr, *x_u_ = nullptr, *x_anew_ = nullptr;
+  float *x_mean_ = nullptr, *x_log_std_ = nullptr, *x_eps_ = nullptr, *x_u_ = nullptr,
+        *x_anew_ = nullptr;
   float *x_log_pi_ = nullptr, *x_z_ = nullptr;
   float *div_ = nullptr, *grad_div_ = nullptr, *grad_cdiv_ = nullptr, *grad_xc_ = nullptr;
   float *gp_v_ = nullptr, *gp_rho_a_ = nullptr, *gp_rho_b_ = nullptr, *ones_ = nullptr;
   std::uint32_t* rows_ = nullptr;
-  float *s_obs_ = nullptr, *s_act_ = nullptr, *s_rew_ = nullptr, *s_next_ = nullptr, *s_done_ = nullptr;
+  float *s_obs_ = nullptr, *s_act_ = nullptr, *s_rew_ = nullptr, *s_next_ = nullptr,
+        *s_done_ = nullptr;
 };
 
 }  // namespace csro::meta

@@ -170,15 +170,19 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
   if (size != total) {
     // a cut file and a damaged length field look alike; the checksum (over the file as it is)
     // tells whether the header alone is wrong
-    const bool sum_ok = size >= kFixedHeader + kChecksumBytes &&
-                        load_pod<std::uint64_t>(image, size - kChecksumBytes) ==
-                            fnv1a64(std::span<const std::byte>(image.data(), size - kChecksumBytes));
+    const bool sum_ok =
+        size >= kFixedHeader + kChecksumBytes &&
+        load_pod<std::uint64_t>(image, size - kChecksumBytes) ==
+            fnv1a64(std::span<const std::byte>(image.data(), size - kChecksumBytes));
     if (sum_ok)
-      fail(origin, fmt::format("malformed header: it says {} bytes, the file has {} (its checksum matches)",
-                               total, size));
-    fail(origin, fmt::format("{} or damaged: the header says {} bytes, the file has {}, and the checksum does "
-                             "not match",
-                             size < total ? "truncated" : "has trailing bytes", total, size));
+      fail(origin,
+           fmt::format("malformed header: it says {} bytes, the file has {} (its checksum matches)",
+                       total, size));
+    fail(origin,
+         fmt::format(
+             "{} or damaged: the header says {} bytes, the file has {}, and the checksum does "
+             "not match",
+             size < total ? "truncated" : "has trailing bytes", total, size));
   }
   if (total < kFixedHeader + 4 + kChecksumBytes) {
     fail(origin, fmt::format("malformed header: total length {} is below the minimum {}", total,
@@ -213,8 +217,8 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
   // lengths), so a count the body cannot hold is refused before reserve() asks for up to
   // 2^32 entries (found by tests/fuzz, fuzz_checkpoint)
   if (count > (body - pos) / 12) {
-    fail(origin, fmt::format("malformed: {} sections cannot fit in the {} bytes left", count,
-                             body - pos));
+    fail(origin,
+         fmt::format("malformed: {} sections cannot fit in the {} bytes left", count, body - pos));
   }
   c.entries_.reserve(count);
   for (std::uint32_t i = 0; i < count; ++i) {

@@ -1,4 +1,3 @@
-#include "engine/core/atomic_file.hpp"
 #include "engine/data/dataset.hpp"
 
 #include <algorithm>
@@ -16,6 +15,7 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/fatal.hpp"
 #include "engine/core/rng.hpp"
@@ -322,9 +322,11 @@ constexpr std::size_t kSealBytes = 512;
 constexpr std::string_view kSealMagic = "csro dataset seal 1\n";
 
 // SHA-256 of the file's bytes from kSealBytes on, and its size; throws naming the file
-std::pair<std::string, std::uint64_t> digest_after_seal(const std::string& file, const std::string& path) {
+std::pair<std::string, std::uint64_t> digest_after_seal(const std::string& file,
+                                                        const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) fail(file, {}, fmt::format("cannot open '{}': {}", path, std::strerror(errno)), {}, {}, 1);
+  if (f == nullptr)
+    fail(file, {}, fmt::format("cannot open '{}': {}", path, std::strerror(errno)), {}, {}, 1);
   Sha256 h;
   std::vector<std::byte> buf(1 << 16);
   std::uint64_t size = 0;
@@ -351,7 +353,8 @@ void write_seal(const std::string& file, const std::string& tmp) {
   std::string block = seal_text(sha, size);
   block.resize(kSealBytes, '\0');
   const int fd = ::open(tmp.c_str(), O_WRONLY);
-  const bool ok = fd >= 0 && ::pwrite(fd, block.data(), block.size(), 0) == static_cast<ssize_t>(block.size());
+  const bool ok =
+      fd >= 0 && ::pwrite(fd, block.data(), block.size(), 0) == static_cast<ssize_t>(block.size());
   const int err = errno;
   if (fd >= 0) ::close(fd);
   if (!ok) fail(file, {}, fmt::format("cannot seal '{}': {}", tmp, std::strerror(err)), {}, {}, 1);
@@ -362,21 +365,24 @@ void check_seal(const std::string& file) {
   std::string head(kSealBytes, '\0');
   {
     std::FILE* f = std::fopen(file.c_str(), "rb");
-    if (f == nullptr) fail(file, {}, fmt::format("cannot open: {}", std::strerror(errno)), {}, {}, 1);
+    if (f == nullptr)
+      fail(file, {}, fmt::format("cannot open: {}", std::strerror(errno)), {}, {}, 1);
     head.resize(std::fread(head.data(), 1, head.size(), f));
     std::fclose(f);
   }
   const auto [sha, size] = digest_after_seal(file, file);
   if (head.size() < kSealBytes || head.compare(0, kSealMagic.size(), kSealMagic) != 0)
     fail(file, "seal",
-         "no csro seal in the file's first 512 bytes: not a dataset csro wrote (format 2), or its start "
+         "no csro seal in the file's first 512 bytes: not a dataset csro wrote (format 2), or its "
+         "start "
          "is damaged; collect this task again (remove the file)");
   const std::string want = seal_text(sha, size);
   if (head.compare(0, want.size(), want) != 0 ||
       head.find_first_not_of('\0', want.size()) != std::string::npos) {
     const std::string stored = head.substr(kSealMagic.size(), head.find('\0') - kSealMagic.size());
     fail(file, "seal",
-         "the file's bytes do not match its seal (damaged or truncated after writing): collect this task "
+         "the file's bytes do not match its seal (damaged or truncated after writing): collect "
+         "this task "
          "again (remove the file)",
          want.substr(kSealMagic.size()), stored);
   }
@@ -477,7 +483,9 @@ std::string dataset_checksum(const DatasetInfo& info, const TransitionArrays& d)
     h.update(std::as_bytes(std::span(&n, 1)));
     h.update(std::span(static_cast<const std::byte*>(data), bytes));
   };
-  auto put_span = [&](std::string_view name, auto span) { put(name, span.data(), span.size_bytes()); };
+  auto put_span = [&](std::string_view name, auto span) {
+    put(name, span.data(), span.size_bytes());
+  };
   put_span("observations", d.observations);
   put_span("actions", d.actions);
   put_span("rewards", d.rewards);
@@ -501,8 +509,9 @@ DatasetInfo read_info(hid_t fid, const std::string& file) {
   info.format_version = read_int_attr(fid, file, "format_version");
   if (info.format_version != kDatasetFormatVersion) {
     fail(file, "format_version",
-         info.format_version == 1 ? "a dataset written before datasets carried checksums: collect it again"
-                                  : "unsupported dataset format version",
+         info.format_version == 1
+             ? "a dataset written before datasets carried checksums: collect it again"
+             : "unsupported dataset format version",
          fmt::format("{}", kDatasetFormatVersion), fmt::format("{}", info.format_version));
   }
   info.env_name = read_string_attr(fid, file, "env_name");
@@ -572,11 +581,14 @@ void read_key(hid_t fid, const std::string& file, const char* key, Kind kind, bo
   // allocated for them (the writer stores every array contiguous and unfiltered)
   const hsize_t stored = H5Dget_storage_size(dset.get());
   hsize_t file_bytes = 0;
-  if (H5Fget_filesize(fid, &file_bytes) < 0) fail(file, key, "cannot read the file's size: " + h5_reason());
-  if (rows > std::numeric_limits<hsize_t>::max() / count[1] / sizeof(T) || stored != rows * count[1] * sizeof(T) ||
-      stored > file_bytes)
-    fail(file, key, "the array's header and its stored bytes disagree (damaged or not written by csro)",
-         fmt::format("{} x {} values of {} bytes", rows, count[1], sizeof(T)), fmt::format("{} bytes stored", stored));
+  if (H5Fget_filesize(fid, &file_bytes) < 0)
+    fail(file, key, "cannot read the file's size: " + h5_reason());
+  if (rows > std::numeric_limits<hsize_t>::max() / count[1] / sizeof(T) ||
+      stored != rows * count[1] * sizeof(T) || stored > file_bytes)
+    fail(file, key,
+         "the array's header and its stored bytes disagree (damaged or not written by csro)",
+         fmt::format("{} x {} values of {} bytes", rows, count[1], sizeof(T)),
+         fmt::format("{} bytes stored", stored));
   Hid mem(H5Screate_simple(want_rank, count, nullptr), H5Sclose);
   if (!mem.ok()) fail(file, key, "HDF5 set-up failed: " + h5_reason());
   out.resize(static_cast<std::size_t>(rows * count[1]));
@@ -633,7 +645,8 @@ void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
     write_int_attr(f, file, "obs_dim", info.obs_dim);
     write_int_attr(f, file, "act_dim", info.act_dim);
     write_string_attr(f, file, "config_hash", info.config_hash);
-    write_string_attr(f, file, "checksum", dataset_checksum(info, data));  // last, over all the rest
+    write_string_attr(f, file, "checksum",
+                      dataset_checksum(info, data));  // last, over all the rest
     if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || fid.close() < 0) {
       fail(file, {}, fmt::format("cannot finish '{}' (disk full?): {}", tmp, h5_reason()), {}, {},
            1);

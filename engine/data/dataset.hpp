@@ -18,16 +18,16 @@
 //                    config_hash (string),
 //                    checksum (string, written last): "sha256:" + the hex SHA-256 of every array
 //                    above, then every other attribute in the order listed, each fed as its name,
-//                    a NUL byte, its byte length (uint64 little-endian) and its little-endian bytes.
-//                    The loader recomputes it, so a flipped bit anywhere in the data is an error
-//                    naming the file, not a silently different run.
+//                    a NUL byte, its byte length (uint64 little-endian) and its little-endian
+//                    bytes. The loader recomputes it, so a flipped bit anywhere in the data is an
+//                    error naming the file, not a silently different run.
 //
-// Writing goes to "<path>.tmp.<pid>" and is renamed into place after an fsync, so a killed run never
-// leaves a half-written file under the final name. Loading validates everything (keys, dtypes,
-// ranks, widths, lengths, finiteness, flags, attributes) and throws a csro::Error that names the
-// file, the key and what was wrong. HDF5's own error printing is silenced; its innermost message
-// is carried in ours. The HDF5 library here is the serial, non-thread-safe build, so every HDF5
-// call in this module runs under one process-wide lock.
+// Writing goes to "<path>.tmp.<pid>.<n>" and is renamed into place after an fsync, so a killed run
+// never leaves a half-written file under the final name. Loading validates everything (keys,
+// dtypes, ranks, widths, lengths, finiteness, flags, attributes) and throws a csro::Error that
+// names the file, the key and what was wrong. HDF5's own error printing is silenced; its innermost
+// message is carried in ours. The HDF5 library here is the serial, non-thread-safe build, so every
+// HDF5 call in this module runs under one process-wide lock.
 //
 // Row-major storage means B sampled rows of width S are exactly a column-major S x B matrix, the
 // batch-as-columns layout of the learners (one sample per column, contiguous).
@@ -72,7 +72,7 @@ struct TransitionArrays {
 
 // Validates (as the loader would) and writes one task's dataset atomically. Throws csro::Error
 // naming the path: bad arrays (key, expected, found) or I/O failure (exit code 1; no file is left
-// under `path` nor under "<path>.tmp.<pid>").
+// under `path` nor under "<path>.tmp.<pid>.<n>").
 void write_dataset(const std::filesystem::path& path, const DatasetInfo& info,
                    const TransitionArrays& data);
 

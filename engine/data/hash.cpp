@@ -41,7 +41,9 @@ void for_each_block(const std::filesystem::path& path, Sink&& sink) {
 
 }  // namespace
 
-Sha256::Sha256() noexcept { sha256_init(&ctx_); }
+Sha256::Sha256() noexcept {
+  sha256_init(&ctx_);
+}
 
 void Sha256::update(std::span<const std::byte> bytes) noexcept {
   sha256_update(&ctx_, bytes.size(), reinterpret_cast<const std::uint8_t*>(bytes.data()));

@@ -6,11 +6,11 @@
 // MPI's C API only: Open MPI's deprecated C++ bindings would need libmpi_cxx
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
-#include <mpi.h>
-
 #include <chrono>
 #include <mutex>
 #include <thread>
+
+#include <mpi.h>
 
 namespace csro::dist::link {
 

@@ -1,7 +1,5 @@
 #include "engine/dist/work_queue.hpp"
 
-#include <fmt/format.h>
-
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -10,6 +8,8 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+
+#include <fmt/format.h>
 
 #include "engine/dist/world.hpp"
 
@@ -80,7 +80,9 @@ class Failures {
     std::lock_guard lock(mutex_);
     by_unit_.emplace(unit, std::move(e));
   }
-  std::exception_ptr lowest() const { return by_unit_.empty() ? nullptr : by_unit_.begin()->second; }
+  std::exception_ptr lowest() const {
+    return by_unit_.empty() ? nullptr : by_unit_.begin()->second;
+  }
 
  private:
   std::mutex mutex_;
@@ -102,8 +104,8 @@ void local_worker(const Job& job, Queue& queue, Failures& failures) {
 #if CSRO_HAVE_MPI
 
 // Messages: a worker's request to rank 0 is [worker, finished unit or kNone, 0 or the failed
-// unit's exit code] as int64 followed by the finished unit's payload; rank 0 answers on kReplyTag + worker with the
-// next unit or kNone (no more: the worker ends).
+// unit's exit code] as int64 followed by the finished unit's payload; rank 0 answers on kReplyTag +
+// worker with the next unit or kNone (no more: the worker ends).
 constexpr int kRequestTag = 7001, kReplyTag = 7100;
 constexpr std::size_t kHeader = 3 * sizeof(std::int64_t);
 
@@ -115,7 +117,8 @@ void send_request(int worker, std::int64_t unit, int failed_code, const std::str
   MPI_Request r;
   {
     std::lock_guard lock(link::mpi_mutex());
-    MPI_Isend(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kRequestTag, MPI_COMM_WORLD, &r);
+    MPI_Isend(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kRequestTag,
+              MPI_COMM_WORLD, &r);
   }
   link::wait(r);
 }
@@ -165,7 +168,8 @@ void coordinate(Queue& queue, std::int64_t remote_workers) {
       int bytes = 0;
       MPI_Get_count(&status, MPI_BYTE, &bytes);
       message.resize(static_cast<std::size_t>(bytes));
-      MPI_Recv(message.data(), bytes, MPI_BYTE, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Recv(message.data(), bytes, MPI_BYTE, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
       return true;
     });
     std::int64_t header[3];
@@ -173,14 +177,17 @@ void coordinate(Queue& queue, std::int64_t remote_workers) {
     const int source = status.MPI_SOURCE;
     if (header[1] != kNone) {
       const auto unit = static_cast<std::size_t>(header[1]);
-      if (header[2] != 0) queue.fail(unit, source, static_cast<int>(header[2]));
-      else queue.finish(unit, message.substr(kHeader));
+      if (header[2] != 0)
+        queue.fail(unit, source, static_cast<int>(header[2]));
+      else
+        queue.finish(unit, message.substr(kHeader));
     }
     const std::optional<std::size_t> next = queue.hand_out(source);
     const std::int64_t reply = next ? static_cast<std::int64_t>(*next) : kNone;
     if (!next) --remote_workers;
     std::lock_guard lock(link::mpi_mutex());
-    MPI_Send(&reply, 1, MPI_INT64_T, source, kReplyTag + static_cast<int>(header[0]), MPI_COMM_WORLD);
+    MPI_Send(&reply, 1, MPI_INT64_T, source, kReplyTag + static_cast<int>(header[0]),
+             MPI_COMM_WORLD);
   }
 }
 
@@ -218,7 +225,9 @@ std::vector<UnitRecord> run_units(const Job& job, ThreadPool& pool, Reach reach)
       pool.parallel_for(workers, 1, body);
       coordinator.join();
     } else {
-      auto body = [&](std::size_t b, std::size_t) { remote_worker(job, static_cast<int>(b), failures); };
+      auto body = [&](std::size_t b, std::size_t) {
+        remote_worker(job, static_cast<int>(b), failures);
+      };
       pool.parallel_for(workers, 1, body);
     }
 #endif
@@ -227,7 +236,8 @@ std::vector<UnitRecord> run_units(const Job& job, ThreadPool& pool, Reach reach)
   // every rank learns of the lowest failing unit from rank 0
   std::string verdict;
   if (queue && queue->failed())
-    verdict = fmt::format("{} {} {}", queue->failed()->unit, queue->failed()->rank, queue->failed()->exit_code);
+    verdict = fmt::format("{} {} {}", queue->failed()->unit, queue->failed()->rank,
+                          queue->failed()->exit_code);
   if (spread) verdict = broadcast(verdict);
   if (!verdict.empty()) {
     if (spread) failure_shared();
@@ -236,7 +246,8 @@ std::vector<UnitRecord> run_units(const Job& job, ThreadPool& pool, Reach reach)
     int rank = 0, code = 1;
     std::sscanf(verdict.c_str(), "%zu %d %d", &unit, &rank, &code);
     throw Stopped(fmt::format("stopped: {} failed on rank {} (its error is above)",
-                              job.name ? job.name(unit) : fmt::format("unit {}", unit), rank), code);
+                              job.name ? job.name(unit) : fmt::format("unit {}", unit), rank),
+                  code);
   }
   return queue ? queue->take_records() : std::vector<UnitRecord>{};
 }
@@ -244,8 +255,9 @@ std::vector<UnitRecord> run_units(const Job& job, ThreadPool& pool, Reach reach)
 std::string assignment_csv(const Job& job, const std::vector<UnitRecord>& records) {
   std::string csv = "unit,name,rank,handed_out_s,finished_s\n";
   for (const UnitRecord& r : records)
-    csv += fmt::format("{},{},{},{:.3f},{:.3f}\n", r.unit, job.name ? job.name(r.unit) : std::string(), r.rank,
-                       r.handed_out, r.finished);
+    csv +=
+        fmt::format("{},{},{},{:.3f},{:.3f}\n", r.unit, job.name ? job.name(r.unit) : std::string(),
+                    r.rank, r.handed_out, r.finished);
   return csv;
 }
 

@@ -25,9 +25,9 @@ enum class Reach {
 
 struct UnitRecord {
   std::size_t unit = 0;
-  int rank = 0;                               // who ran it
-  double handed_out = 0.0, finished = 0.0;    // seconds since run_units began, rank 0's clock
-  std::string payload;                        // what work() returned
+  int rank = 0;                             // who ran it
+  double handed_out = 0.0, finished = 0.0;  // seconds since run_units began, rank 0's clock
+  std::string payload;                      // what work() returned
 };
 
 struct Job {

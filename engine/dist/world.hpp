@@ -29,8 +29,12 @@ struct World {
   int size = 1;
 };
 const World& world() noexcept;
-inline bool distributed() noexcept { return world().size > 1; }
-inline bool is_root() noexcept { return world().rank == 0; }
+inline bool distributed() noexcept {
+  return world().size > 1;
+}
+inline bool is_root() noexcept {
+  return world().rank == 0;
+}
 
 // The ranks an MPI launcher says this process has (OMPI_COMM_WORLD_SIZE, PMI_SIZE), 1 if none.
 int launcher_size() noexcept;
@@ -50,7 +54,8 @@ class Session {
 // exit_code is the failing rank's, so mpirun's exit code is the same whichever rank it reports.
 class Stopped : public std::runtime_error {
  public:
-  Stopped(const std::string& what, int exit_code) : std::runtime_error(what), exit_code_(exit_code) {}
+  Stopped(const std::string& what, int exit_code)
+      : std::runtime_error(what), exit_code_(exit_code) {}
   int exit_code() const noexcept { return exit_code_; }
 
  private:

@@ -34,9 +34,12 @@ inline constexpr Protocol kProtocols[] = {Protocol::np_online, Protocol::offline
 
 constexpr std::string_view protocol_name(Protocol p) {
   switch (p) {
-    case Protocol::prior: return "prior";
-    case Protocol::offline: return "offline";
-    case Protocol::np_online: return "np_online";
+    case Protocol::prior:
+      return "prior";
+    case Protocol::offline:
+      return "offline";
+    case Protocol::np_online:
+      return "np_online";
   }
   return "?";
 }
@@ -66,7 +69,9 @@ struct RunResult {
 };
 
 namespace detail {
-inline float uniform01(void* rng) { return static_cast<Rng*>(rng)->uniform(); }
+inline float uniform01(void* rng) {
+  return static_cast<Rng*>(rng)->uniform();
+}
 }  // namespace detail
 
 // Agent: the trainer's meta-test face (infer_z, act); E: the environment type.
@@ -78,7 +83,9 @@ class Evaluator {
   static constexpr int kMaxContext = 2048;  // rows kept; the oldest are dropped beyond it
 
   Evaluator(Agent& agent, ThreadPool& pool, bool next_obs_in_context)
-      : agent_(agent), pool_(pool), next_obs_(next_obs_in_context),
+      : agent_(agent),
+        pool_(pool),
+        next_obs_(next_obs_in_context),
         context_(static_cast<std::size_t>(kMaxContext) * C) {}
 
   // trace: where to record what the run saw (nullptr: nothing is recorded)
@@ -90,9 +97,12 @@ class Evaluator {
     rows_ = 0;
     agent_.prior_z(rng, z_);
     switch (protocol) {
-      case Protocol::prior: return prior(env, sched, rng);
-      case Protocol::offline: return offline(env, sched, rng, *offline_data);
-      case Protocol::np_online: return np_online(env, sched, rng);
+      case Protocol::prior:
+        return prior(env, sched, rng);
+      case Protocol::offline:
+        return offline(env, sched, rng, *offline_data);
+      case Protocol::np_online:
+        return np_online(env, sched, rng);
     }
     return {};
   }
@@ -103,7 +113,8 @@ class Evaluator {
     RunResult out;
     int steps = 0;
     while (steps < sched.steps_per_eval) {
-      const Episode ep = episode(env, rng, /*deterministic=*/true, E::kMaxSteps, /*record=*/true, -1, 0);
+      const Episode ep =
+          episode(env, rng, /*deterministic=*/true, E::kMaxSteps, /*record=*/true, -1, 0);
       steps += ep.length;
       out.episodes.push_back(ep);
       if (steps >= sched.exp_traj * E::kMaxSteps) infer(rng);
@@ -115,13 +126,15 @@ class Evaluator {
   RunResult offline(E& env, const Schedule& sched, Rng& rng, const TaskBuffer& data) {
     RunResult out;
     int steps = 0;
-    std::vector<float> obs(static_cast<std::size_t>(E::kMaxSteps) * S), act(static_cast<std::size_t>(E::kMaxSteps) * A),
-        rew(E::kMaxSteps), next(static_cast<std::size_t>(E::kMaxSteps) * S), done(E::kMaxSteps);
+    std::vector<float> obs(static_cast<std::size_t>(E::kMaxSteps) * S),
+        act(static_cast<std::size_t>(E::kMaxSteps) * A), rew(E::kMaxSteps),
+        next(static_cast<std::size_t>(E::kMaxSteps) * S), done(E::kMaxSteps);
     while (steps < sched.steps_per_eval) {
-      data.sample(rng, E::kMaxSteps, BatchOut{obs.data(), act.data(), rew.data(), next.data(), done.data(), nullptr});
+      data.sample(rng, E::kMaxSteps,
+                  BatchOut{obs.data(), act.data(), rew.data(), next.data(), done.data(), nullptr});
       for (int i = 0; i < E::kMaxSteps; ++i)
-        push_row(&obs[static_cast<std::size_t>(i) * S], &act[static_cast<std::size_t>(i) * A], rew[static_cast<std::size_t>(i)],
-                 &next[static_cast<std::size_t>(i) * S]);
+        push_row(&obs[static_cast<std::size_t>(i) * S], &act[static_cast<std::size_t>(i) * A],
+                 rew[static_cast<std::size_t>(i)], &next[static_cast<std::size_t>(i) * S]);
       infer(rng);
       const Episode ep = episode(env, rng, true, E::kMaxSteps, false, -1, 0);
       steps += ep.length;
@@ -170,7 +183,9 @@ class Evaluator {
       }
       const auto r = env.step(a);
       if (trace_) {
-        std::vector<float>& rows = !record ? trace_->eval_obs : uniform ? trace_->random_obs : trace_->policy_obs;
+        std::vector<float>& rows = !record   ? trace_->eval_obs
+                                   : uniform ? trace_->random_obs
+                                             : trace_->policy_obs;
         rows.insert(rows.end(), r.obs.data(), r.obs.data() + S);
       }
       ep.ret += r.reward;
@@ -184,7 +199,8 @@ class Evaluator {
 
   void push_row(const float* s, const float* a, float r, const float* s_next) {
     if (rows_ == kMaxContext) {  // keep the newest rows
-      std::memmove(context_.data(), context_.data() + C, sizeof(float) * static_cast<std::size_t>(kMaxContext - 1) * C);
+      std::memmove(context_.data(), context_.data() + C,
+                   sizeof(float) * static_cast<std::size_t>(kMaxContext - 1) * C);
       --rows_;
     }
     float* row = context_.data() + static_cast<std::size_t>(rows_) * C;

@@ -25,11 +25,14 @@ void copy_name(char (&dst)[48], std::string_view src) {
   dst[n] = '\0';
 }
 
-std::size_t round_up(std::size_t n) { return (n + Arena::kAlign - 1) & ~(Arena::kAlign - 1); }
+std::size_t round_up(std::size_t n) {
+  return (n + Arena::kAlign - 1) & ~(Arena::kAlign - 1);
+}
 
 }  // namespace
 
-Arena::Arena(std::string_view name, std::size_t capacity_bytes) : capacity_(round_up(capacity_bytes)) {
+Arena::Arena(std::string_view name, std::size_t capacity_bytes)
+    : capacity_(round_up(capacity_bytes)) {
   copy_name(name_, name);
   if (capacity_ > 0) {
     base_ = static_cast<std::byte*>(std::aligned_alloc(kAlign, capacity_));
@@ -80,12 +83,14 @@ void Arena::release(Mark m) noexcept {
 }
 
 std::string Arena::report() const {
-  auto mib = [](std::size_t b) { return std::to_string(static_cast<double>(b) / (1 << 20)).substr(0, 6); };
-  std::string out = std::string("arena '") + name_ + "': capacity " + mib(capacity_) + " MiB, used " +
-                    mib(offset_) + " MiB, peak " + mib(peak_) + " MiB\n";
+  auto mib = [](std::size_t b) {
+    return std::to_string(static_cast<double>(b) / (1 << 20)).substr(0, 6);
+  };
+  std::string out = std::string("arena '") + name_ + "': capacity " + mib(capacity_) +
+                    " MiB, used " + mib(offset_) + " MiB, peak " + mib(peak_) + " MiB\n";
   for (std::size_t i = 0; i < record_count_; ++i) {
-    out += "  " + std::string(records_[i].name) + ": " + std::to_string(records_[i].bytes) + " B @ " +
-           std::to_string(records_[i].offset) + "\n";
+    out += "  " + std::string(records_[i].name) + ": " + std::to_string(records_[i].bytes) +
+           " B @ " + std::to_string(records_[i].offset) + "\n";
   }
   return out;
 }

@@ -48,7 +48,8 @@ struct Batch {
   static constexpr int kCols = C;
   // (the maximum stays out of the matrix type: a fixed maximum over Eigen's stack limit would
   // make every temporary of this type fail to compile)
-  using Map = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, C, kStorage<Eigen::Dynamic, C>>, Eigen::Aligned64>;
+  using Map = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, C, kStorage<Eigen::Dynamic, C>>,
+                         Eigen::Aligned64>;
 
   float* data = nullptr;
 

@@ -65,8 +65,7 @@ TapeCore::TapeCore(Arena& arena, std::string_view name, std::span<const LayerSha
   for (int l = 0; l < layers; ++l) {
     const std::size_t n = static_cast<std::size_t>(max_rows) * shapes[l].out;
     y[l] = arena.alloc<float>(n, alloc_name(name, "y", l));
-    if (mode == TapeMode::train)
-      g[l] = arena.alloc<float>(n, alloc_name(name, "g", l));
+    if (mode == TapeMode::train) g[l] = arena.alloc<float>(n, alloc_name(name, "g", l));
   }
 }
 
@@ -87,7 +86,8 @@ MlpCore::MlpCore(Arena& arena, std::string_view name, std::span<const LayerShape
     off += pad16(static_cast<std::size_t>(L.shape.out));
     wt_off += pad16(nw);
     tile_cols_[l] = (L.shape.out + kGradCols - 1) / kGradCols;
-    tile_start_[l + 1] = tile_start_[l] + tile_cols_[l] * ((L.shape.in + kGradRows - 1) / kGradRows);
+    tile_start_[l + 1] =
+        tile_start_[l] + tile_cols_[l] * ((L.shape.in + kGradRows - 1) / kGradRows);
   }
   block_ = off;
   params_ = arena.alloc_zeroed<float>(block_, alloc_name(name, "params"));
@@ -250,8 +250,7 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
       const std::size_t out = static_cast<std::size_t>(L.shape.out);
       const float* dyl = (l == count_ - 1 ? dy : tape.g[l]) + r0 * out;
       float* gl = tape.g[l] + r0 * out;
-      k.act_backward(L.shape.act, static_cast<std::size_t>(m) * out, tape.y[l] + r0 * out, dyl,
-                     gl);
+      k.act_backward(L.shape.act, static_cast<std::size_t>(m) * out, tape.y[l] + r0 * out, dyl, gl);
       float* dst = l > 0 ? tape.g[l - 1] : dx;
       if (!dst) break;
       kernels::GemmArgs g;
@@ -298,8 +297,7 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
       g.ldc = L.shape.out;
       g.accumulate = true;
       k.gemm(g);
-      if (i0 == 0)
-        k.colsum(rows, j1 - j0, tape.g[l] + j0, L.shape.out, grads_ + L.b + j0, true);
+      if (i0 == 0) k.colsum(rows, j1 - j0, tape.g[l] + j0, L.shape.out, grads_ + L.b + j0, true);
     }
   };
   pool.parallel_for(static_cast<std::size_t>(tile_start_[count_]), 1, weight_tiles);
@@ -307,7 +305,9 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
 
 // ---- optimizer and parameter moves ------------------------------------------------------------
 
-void MlpCore::zero_grad() noexcept { std::memset(grads_, 0, block_ * sizeof(float)); }
+void MlpCore::zero_grad() noexcept {
+  std::memset(grads_, 0, block_ * sizeof(float));
+}
 
 void MlpCore::adam_step(ThreadPool& pool) noexcept {
   ++step_;
@@ -345,7 +345,9 @@ void MlpCore::polyak_update(ThreadPool& pool, const MlpCore& source, double tau)
 
 // ---- serialisation ----------------------------------------------------------------------------
 
-std::string MlpCore::layer_key(int l) const { return name_ + ".layer" + std::to_string(l); }
+std::string MlpCore::layer_key(int l) const {
+  return name_ + ".layer" + std::to_string(l);
+}
 
 std::size_t MlpCore::unpadded_floats() const noexcept {
   std::size_t n = 0;
@@ -411,7 +413,8 @@ std::size_t MlpCore::read_header(std::span<const std::byte> in, std::string_view
     const std::uint32_t lout = get_u32();
     const auto ein = static_cast<std::uint32_t>(layer_[l].shape.in);
     const auto eout = static_cast<std::uint32_t>(layer_[l].shape.out);
-    if (lin != ein || lout != eout) fail(layer_key(l), shape_text(ein, eout), shape_text(lin, lout));
+    if (lin != ein || lout != eout)
+      fail(layer_key(l), shape_text(ein, eout), shape_text(lin, lout));
   }
   return pos;
 }

@@ -44,10 +44,10 @@ namespace csro::nn {
 using kernels::Act;
 
 inline constexpr int kMaxLayers = 8;
-inline constexpr int kRowChunk = 64;                // rows per forward / backward-data task
-inline constexpr int kGradRows = 64;                // dW rows (input features) per weight-gradient task
-inline constexpr int kGradCols = 64;               // dW columns per weight-gradient task
-inline constexpr std::size_t kParamGrain = 16384;   // floats per Adam / polyak task
+inline constexpr int kRowChunk = 64;  // rows per forward / backward-data task
+inline constexpr int kGradRows = 64;  // dW rows (input features) per weight-gradient task
+inline constexpr int kGradCols = 64;  // dW columns per weight-gradient task
+inline constexpr std::size_t kParamGrain = 16384;  // floats per Adam / polyak task
 
 struct LayerShape {
   int in = 0, out = 0;
@@ -55,7 +55,9 @@ struct LayerShape {
 };
 
 // Floats rounded up to a 64-byte multiple.
-constexpr std::size_t pad16(std::size_t floats) noexcept { return (floats + 15) / 16 * 16; }
+constexpr std::size_t pad16(std::size_t floats) noexcept {
+  return (floats + 15) / 16 * 16;
+}
 constexpr std::size_t arena_round(std::size_t bytes) noexcept {
   return (bytes + Arena::kAlign - 1) / Arena::kAlign * Arena::kAlign;
 }
@@ -148,7 +150,8 @@ class MlpCore {
   // with m_l the ReLU masks of the hidden layers (locally constant, so the biases get nothing).
   // Exact for ReLU hidden layers; rho_a and rho_b hold rows x (widest hidden layer) floats each.
   // Single-threaded gemms: the result does not depend on any thread count.
-  void input_gradient_backward(const TapeCore& tape, const float* v, float* rho_a, float* rho_b) noexcept;
+  void input_gradient_backward(const TapeCore& tape, const float* v, float* rho_a,
+                               float* rho_b) noexcept;
 
   void zero_grad() noexcept;
   // One Adam step over every parameter with the accumulated gradients; increments the step count.
@@ -220,7 +223,7 @@ class MlpCore {
   int count_ = 0;
   Layer layer_[kMaxLayers];
   int tile_start_[kMaxLayers + 1]{};  // prefix sum of dW tiles per layer
-  int tile_cols_[kMaxLayers]{};        // column blocks per layer
+  int tile_cols_[kMaxLayers]{};       // column blocks per layer
   std::size_t block_ = 0;
   float* params_ = nullptr;
   float* grads_ = nullptr;

@@ -5,7 +5,8 @@
 //   Arena arena("bench", Q::kArenaBytes + nn::MseTrainStep<Q, 4096>::kArenaBytes);
 //   Q q(arena, "q");  q.init(rng);
 //   nn::MseTrainStep<Q, 4096> step(arena, "q.step");
-//   float loss = step.run(pool, q, x, target, 4096);   // zero_grad, forward, MSE grad, backward, Adam
+//   float loss = step.run(pool, q, x, target, 4096);   // zero_grad, forward, MSE grad, backward,
+//   Adam
 #pragma once
 
 #include <cstddef>
@@ -41,15 +42,15 @@ class MseTrainStep {
       arena_round(static_cast<std::size_t>(MaxRows) * Net::kOut * sizeof(float));
 
   MseTrainStep(Arena& arena, std::string_view name)
-      : tape_(arena, name), dy_(arena.alloc<float>(static_cast<std::size_t>(MaxRows) * Net::kOut,
-                                                   std::string(name) + ".dy")) {}
+      : tape_(arena, name),
+        dy_(arena.alloc<float>(static_cast<std::size_t>(MaxRows) * Net::kOut,
+                               std::string(name) + ".dy")) {}
 
   // x: rows x Net::kIn, target: rows x Net::kOut. Returns the loss before the step.
   float run(ThreadPool& pool, Net& net, const float* x, const float* target, int rows) noexcept {
     net.zero_grad();
     const float* y = net.forward(pool, x, rows, tape_);
-    const float loss =
-        mse_loss_grad(static_cast<std::size_t>(rows) * Net::kOut, y, target, dy_);
+    const float loss = mse_loss_grad(static_cast<std::size_t>(rows) * Net::kOut, y, target, dy_);
     net.backward(pool, tape_, dy_, nullptr);
     net.adam_step(pool);
     return loss;

@@ -10,9 +10,6 @@
 // Wall-clock figures go to timing.csv and results.json only, never into the compared files.
 #pragma once
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +17,9 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/collect/collect.hpp"
 #include "engine/config/config.hpp"
@@ -46,12 +46,14 @@ inline TaskSplit split_tasks(const config::Config& cfg, const std::string& file)
   TaskSplit s;
   s.train.resize(static_cast<std::size_t>(cfg.env.n_train_tasks));
   s.eval.resize(static_cast<std::size_t>(cfg.env.n_eval_tasks));
-  if (!envs::interpolated_split(cfg.env.n_tasks, cfg.env.n_train_tasks, cfg.env.n_eval_tasks, s.train,
-                                s.eval))
-    throw Error({.file = file, .key = "env.n_eval_tasks",
-                 .expected = "n_train_tasks + n_eval_tasks = n_tasks with every test task index < n_tasks",
-                 .found = fmt::format("{} + {} for {} tasks", cfg.env.n_train_tasks, cfg.env.n_eval_tasks,
-                                      cfg.env.n_tasks)});
+  if (!envs::interpolated_split(cfg.env.n_tasks, cfg.env.n_train_tasks, cfg.env.n_eval_tasks,
+                                s.train, s.eval))
+    throw Error(
+        {.file = file,
+         .key = "env.n_eval_tasks",
+         .expected = "n_train_tasks + n_eval_tasks = n_tasks with every test task index < n_tasks",
+         .found = fmt::format("{} + {} for {} tasks", cfg.env.n_train_tasks, cfg.env.n_eval_tasks,
+                              cfg.env.n_tasks)});
   return s;
 }
 
@@ -64,7 +66,7 @@ struct TaskScores {
 struct EvalSummary {
   std::vector<TaskScores> per_task;
   float mean[3] = {0, 0, 0};
-  std::string jsonl;  // one line per (task, protocol, run)
+  std::string jsonl;         // one line per (task, protocol, run)
   std::string trajectories;  // final evaluation only: one line per test task (np_online, run 0)
 };
 
@@ -81,8 +83,12 @@ class MetaRun {
   using Trainer = meta::Trainer<D>;
 
   MetaRun(const config::Config& cfg, std::string config_file, fs::path run_dir, ThreadPool& pool)
-      : cfg_(cfg), file_(std::move(config_file)), dir_(std::move(run_dir)), pool_(pool),
-        hash_(config::hash_hex(cfg)), split_(split_tasks(cfg, file_)) {
+      : cfg_(cfg),
+        file_(std::move(config_file)),
+        dir_(std::move(run_dir)),
+        pool_(pool),
+        hash_(config::hash_hex(cfg)),
+        split_(split_tasks(cfg, file_)) {
     Trainer::check_config(cfg_, file_);
   }
 
@@ -102,7 +108,8 @@ class MetaRun {
 
   // The transitions the reference loader reads (spec 7.2): labels in range(start, stop, step) and
   // the first n_trj trajectories of each label.
-  static std::unique_ptr<TaskBuffer> select_trajectories(const TaskBuffer& all, const std::vector<std::int64_t>& range,
+  static std::unique_ptr<TaskBuffer> select_trajectories(const TaskBuffer& all,
+                                                         const std::vector<std::int64_t>& range,
                                                          int n_trj, const std::string& origin) {
     const TransitionArrays a = all.arrays();
     const std::size_t S = all.obs_dim(), A = all.act_dim();
@@ -114,8 +121,10 @@ class MetaRun {
     for (std::size_t i = 0; i < all.size(); ++i) {
       if (!a.terminals[i]) continue;
       const std::int64_t label = a.behavior_step[i];
-      const bool in_range = label >= range[0] && label < range[1] && (label - range[0]) % range[2] == 0;
-      auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& p) { return p.first == label; });
+      const bool in_range =
+          label >= range[0] && label < range[1] && (label - range[0]) % range[2] == 0;
+      auto it =
+          std::find_if(seen.begin(), seen.end(), [&](const auto& p) { return p.first == label; });
       if (it == seen.end()) it = seen.insert(seen.end(), {label, 0});
       if (in_range && it->second < n_trj) {
         ++it->second;
@@ -123,21 +132,28 @@ class MetaRun {
                    a.observations.begin() + static_cast<std::ptrdiff_t>((i + 1) * S));
         act.insert(act.end(), a.actions.begin() + static_cast<std::ptrdiff_t>(begin * A),
                    a.actions.begin() + static_cast<std::ptrdiff_t>((i + 1) * A));
-        next.insert(next.end(), a.next_observations.begin() + static_cast<std::ptrdiff_t>(begin * S),
+        next.insert(next.end(),
+                    a.next_observations.begin() + static_cast<std::ptrdiff_t>(begin * S),
                     a.next_observations.begin() + static_cast<std::ptrdiff_t>((i + 1) * S));
-        rew.insert(rew.end(), a.rewards.begin() + static_cast<std::ptrdiff_t>(begin), a.rewards.begin() + static_cast<std::ptrdiff_t>(i + 1));
-        term.insert(term.end(), a.terminals.begin() + static_cast<std::ptrdiff_t>(begin), a.terminals.begin() + static_cast<std::ptrdiff_t>(i + 1));
-        tout.insert(tout.end(), a.timeouts.begin() + static_cast<std::ptrdiff_t>(begin), a.timeouts.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        rew.insert(rew.end(), a.rewards.begin() + static_cast<std::ptrdiff_t>(begin),
+                   a.rewards.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        term.insert(term.end(), a.terminals.begin() + static_cast<std::ptrdiff_t>(begin),
+                    a.terminals.begin() + static_cast<std::ptrdiff_t>(i + 1));
+        tout.insert(tout.end(), a.timeouts.begin() + static_cast<std::ptrdiff_t>(begin),
+                    a.timeouts.begin() + static_cast<std::ptrdiff_t>(i + 1));
         step.insert(step.end(), a.behavior_step.begin() + static_cast<std::ptrdiff_t>(begin),
                     a.behavior_step.begin() + static_cast<std::ptrdiff_t>(i + 1));
       }
       begin = i + 1;
     }
     if (rew.empty())
-      throw Error({.file = origin, .key = "behavior_step",
-                   .expected = fmt::format("trajectories with labels in range({}, {}, {})", range[0], range[1], range[2]),
+      throw Error({.file = origin,
+                   .key = "behavior_step",
+                   .expected = fmt::format("trajectories with labels in range({}, {}, {})",
+                                           range[0], range[1], range[2]),
                    .found = "none"});
-    return std::make_unique<TaskBuffer>(all.info(), TransitionArrays{obs, act, rew, next, term, tout, step}, origin);
+    return std::make_unique<TaskBuffer>(
+        all.info(), TransitionArrays{obs, act, rew, next, term, tout, step}, origin);
   }
 
   // Trains (resuming from checkpoints/latest.ckpt when it exists) and returns the last evaluation.
@@ -154,16 +170,17 @@ class MetaRun {
     if (fs::exists(ckpt)) resume(ckpt, iteration, progress, jsonl, last);
 
     const int iters = cfg_.algo.num_iterations, steps = cfg_.algo.num_train_steps_per_itr;
-    Progress bar("train", static_cast<std::uint64_t>(iters) * steps, show_progress ? stderr : nullptr);
+    Progress bar("train", static_cast<std::uint64_t>(iters) * steps,
+                 show_progress ? stderr : nullptr);
     std::string timing = "iteration,train_seconds,eval_seconds\n";
     for (; iteration < iters; ++iteration) {
       const auto t0 = std::chrono::steady_clock::now();
       double sums[12] = {};
       for (int s = 0; s < steps; ++s) {
         const meta::StepStats st = trainer_->step(pool_, train);
-        const float v[12] = {st.qf_loss, st.vf_loss, st.policy_loss, st.vd_loss, st.club_loss, st.z_loss,
-                             st.q_mean, st.v_mean, st.log_pi_mean, st.policy_mean, st.policy_log_std,
-                             st.z_mean_abs};
+        const float v[12] = {st.qf_loss,     st.vf_loss,     st.policy_loss,    st.vd_loss,
+                             st.club_loss,   st.z_loss,      st.q_mean,         st.v_mean,
+                             st.log_pi_mean, st.policy_mean, st.policy_log_std, st.z_mean_abs};
         for (int i = 0; i < 12; ++i) sums[i] += v[i];
         bar.update(static_cast<std::uint64_t>(iteration) * steps + s + 1,
                    fmt::format("it {} qf {:.3g}", iteration, st.qf_loss));
@@ -174,8 +191,9 @@ class MetaRun {
         last = evaluate(iteration);
         jsonl += last.jsonl;
       }
-      progress += fmt::format("{},{},{},{},{}", iteration, static_cast<long long>(iteration + 1) * steps,
-                              num(eval_now, last.mean[2]), num(eval_now, last.mean[1]), num(eval_now, last.mean[0]));
+      progress += fmt::format(
+          "{},{},{},{},{}", iteration, static_cast<long long>(iteration + 1) * steps,
+          num(eval_now, last.mean[2]), num(eval_now, last.mean[1]), num(eval_now, last.mean[0]));
       for (double s : sums) progress += fmt::format(",{}", static_cast<float>(s / steps));
       progress += "\n";
       const auto t2 = std::chrono::steady_clock::now();
@@ -183,7 +201,8 @@ class MetaRun {
 
       write_file_atomic(dir_ / "progress.csv", progress);
       write_file_atomic(dir_ / "eval.jsonl", jsonl);
-      if (!last.trajectories.empty()) write_file_atomic(dir_ / "trajectories.jsonl", last.trajectories);
+      if (!last.trajectories.empty())
+        write_file_atomic(dir_ / "trajectories.jsonl", last.trajectories);
       if ((iteration + 1) % cfg_.util.checkpoint_every == 0 || iteration + 1 == iters)
         checkpoint(ckpt, iteration + 1, progress, jsonl, last);
     }
@@ -203,7 +222,9 @@ class MetaRun {
   void load_trained() {
     const fs::path ckpt = dir_ / "checkpoints" / "latest.ckpt";
     if (!fs::exists(ckpt))
-      throw Error({.file = ckpt.string(), .expected = "the last checkpoint of a finished csro run", .found = "no such file"});
+      throw Error({.file = ckpt.string(),
+                   .expected = "the last checkpoint of a finished csro run",
+                   .found = "no such file"});
     trainer_ = std::make_unique<Trainer>(cfg_, static_cast<std::uint64_t>(cfg_.util.seed));
     const Checkpoint c = Checkpoint::read(ckpt, hash_);
     c.require({"meta"});
@@ -211,7 +232,8 @@ class MetaRun {
     const auto done = meta.template get<std::int64_t>();
     meta.finish();
     if (done != cfg_.algo.num_iterations)
-      throw Error({.file = ckpt.string(), .key = "algo.num_iterations",
+      throw Error({.file = ckpt.string(),
+                   .key = "algo.num_iterations",
                    .expected = fmt::format("all {} iterations trained", cfg_.algo.num_iterations),
                    .found = fmt::format("{} (finish the run with csro run first)", done)});
     trainer_->load_state([&](const std::string& name) { return c.section(name); }, ckpt.string());
@@ -237,14 +259,19 @@ class MetaRun {
       for (eval::Protocol p : eval::kProtocols) {
         double sum = 0;
         for (int run = 0; run < cfg_.algo.num_evals; ++run) {
-          const std::uint64_t index = (static_cast<std::uint64_t>(iteration) * 4096 + static_cast<std::uint64_t>(ts.task)) * 64 +
-                                      static_cast<std::uint64_t>(run);
-          Rng rng(static_cast<std::uint64_t>(cfg_.util.seed), fmt::format("eval.{}", eval::protocol_name(p)), index);
+          const std::uint64_t index =
+              (static_cast<std::uint64_t>(iteration) * 4096 + static_cast<std::uint64_t>(ts.task)) *
+                  64 +
+              static_cast<std::uint64_t>(run);
+          Rng rng(static_cast<std::uint64_t>(cfg_.util.seed),
+                  fmt::format("eval.{}", eval::protocol_name(p)), index);
           const bool traced = trace && p == eval::Protocol::np_online && run == 0;
-          const eval::RunResult r = ev.run(env, ts.task, p, sched, rng, eval_[i].get(), traced ? &seen : nullptr);
+          const eval::RunResult r =
+              ev.run(env, ts.task, p, sched, rng, eval_[i].get(), traced ? &seen : nullptr);
           sum += r.score();
           out.jsonl += jsonl_line(iteration, ts.task, p, run, r);
-          if (traced) out.trajectories += trajectory_line(env, ts.task, sched.random_steps, r, seen);
+          if (traced)
+            out.trajectories += trajectory_line(env, ts.task, sched.random_steps, r, seen);
         }
         ts.by_protocol[static_cast<int>(p)] = static_cast<float>(sum / cfg_.algo.num_evals);
       }
@@ -259,12 +286,14 @@ class MetaRun {
   }
 
  private:
-  static double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  static double seconds(std::chrono::steady_clock::time_point a,
+                        std::chrono::steady_clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
   }
   static std::string num(bool have, float v) { return have ? fmt::format("{}", v) : std::string(); }
 
-  static std::string jsonl_line(int iteration, int task, eval::Protocol p, int run, const eval::RunResult& r) {
+  static std::string jsonl_line(int iteration, int task, eval::Protocol p, int run,
+                                const eval::RunResult& r) {
     nlohmann::json j;
     j["iteration"] = iteration;
     j["task"] = task;
@@ -272,19 +301,21 @@ class MetaRun {
     j["run"] = run;
     j["score"] = r.score();
     nlohmann::json eps = nlohmann::json::array();
-    for (const auto& ep : r.episodes) eps.push_back({{"return", ep.ret}, {"length", ep.length}, {"z", ep.z}});
+    for (const auto& ep : r.episodes)
+      eps.push_back({{"return", ep.ret}, {"length", ep.length}, {"z", ep.z}});
     j["episodes"] = std::move(eps);
     return j.dump() + "\n";
   }
 
   template <class Env>
-  static std::string trajectory_line(const Env& env, int task, int random_steps, const eval::RunResult& r,
-                                     const eval::Trace& seen) {
+  static std::string trajectory_line(const Env& env, int task, int random_steps,
+                                     const eval::RunResult& r, const eval::Trace& seen) {
     auto rows = [](const std::vector<float>& flat) {
       nlohmann::json out = nlohmann::json::array();
       for (std::size_t i = 0; i + E::kObsDim <= flat.size(); i += E::kObsDim)
-        out.push_back(std::vector<float>(flat.begin() + static_cast<std::ptrdiff_t>(i),
-                                         flat.begin() + static_cast<std::ptrdiff_t>(i + E::kObsDim)));
+        out.push_back(
+            std::vector<float>(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                               flat.begin() + static_cast<std::ptrdiff_t>(i + E::kObsDim)));
       return out;
     };
     const std::span<const float> params = env.task_params(task);
@@ -300,13 +331,14 @@ class MetaRun {
     return j.dump() + "\n";
   }
 
-  void checkpoint(const fs::path& path, int iterations_done, const std::string& progress, const std::string& jsonl,
-                  const EvalSummary& last) {
+  void checkpoint(const fs::path& path, int iterations_done, const std::string& progress,
+                  const std::string& jsonl, const EvalSummary& last) {
     CheckpointWriter w(hash_);
     SectionWriter meta;
     meta.put<std::int64_t>(iterations_done);
     w.add("meta", meta);
-    trainer_->save_state([&](const std::string& name, const std::vector<std::byte>& bytes) { w.add(name, bytes); });
+    trainer_->save_state(
+        [&](const std::string& name, const std::vector<std::byte>& bytes) { w.add(name, bytes); });
     SectionWriter files;
     files.put_string(progress);
     files.put_string(jsonl);
@@ -321,7 +353,8 @@ class MetaRun {
     w.write(path);
   }
 
-  void resume(const fs::path& path, int& iteration, std::string& progress, std::string& jsonl, EvalSummary& last) {
+  void resume(const fs::path& path, int& iteration, std::string& progress, std::string& jsonl,
+              EvalSummary& last) {
     const Checkpoint c = Checkpoint::read(path, hash_);
     c.require({"meta", "files", "last_eval"});
     auto meta = c.reader("meta");
@@ -342,7 +375,9 @@ class MetaRun {
     for (int p = 0; p < 3; ++p) {
       double s = 0;
       for (const auto& ts : last.per_task) s += ts.by_protocol[p];
-      last.mean[p] = last.per_task.empty() ? 0.0f : static_cast<float>(s / static_cast<double>(last.per_task.size()));
+      last.mean[p] = last.per_task.empty()
+                         ? 0.0f
+                         : static_cast<float>(s / static_cast<double>(last.per_task.size()));
     }
     // the files as they were at the checkpoint (a kill may have left newer rows behind)
     write_file_atomic(dir_ / "progress.csv", progress);

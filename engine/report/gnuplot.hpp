@@ -17,7 +17,7 @@ namespace csro::report {
 
 // one colour per algo, in group order (matplotlib's tab10, colour-blind friendlier than rgb)
 inline constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
-                                    "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+                                           "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
 inline const char* colour(std::size_t i) {
   return kColours[i % std::size(kColours)];
 }

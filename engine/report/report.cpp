@@ -151,7 +151,8 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
       mine.push_back(std::move(c));
     else {
       const std::string why =
-          "no point-robot context figure: no run has trajectories.jsonl (runs older than the context traces)";
+          "no point-robot context figure: no run has trajectories.jsonl (runs older than the "
+          "context traces)";
       md += "\nNo" + why.substr(2) + ".\n";
       notes.push_back(why);  // said on the terminal too: a figure fewer is easy to miss
     }
@@ -270,7 +271,8 @@ ReportFiles build_report(const std::vector<Run>& runs) {
                         cell(g.env), cell(g.algo), r->results.seed, cell(r->results.config_hash),
                         r->results.iteration, r->has_traces ? "yes" : "no");
   int figure_no = 0;
-  for (const auto& [env, gs] : by_env(groups)) env_section(md, env, gs, out.figures, out.notes, figure_no);
+  for (const auto& [env, gs] : by_env(groups))
+    env_section(md, env, gs, out.figures, out.notes, figure_no);
   return out;
 }
 
@@ -331,7 +333,8 @@ void render_report(const ReportFiles& files, const fs::path& out_dir, const std:
     for (std::size_t i = 0; i < files.figures.size(); ++i) {
       const Figure& f = files.figures[i];
       for (const auto& [ext, bytes] : {std::pair<const char*, const std::string*>{".dat", &f.data},
-                                       {".gp", &f.script}, {".png", &pngs[i]}}) {
+                                       {".gp", &f.script},
+                                       {".png", &pngs[i]}}) {
         names.push_back(f.stem + ext);
         write_file_atomic(out_stage.path() / names.back(), *bytes);
       }
@@ -341,7 +344,8 @@ void render_report(const ReportFiles& files, const fs::path& out_dir, const std:
     for (const std::string& name : names)
       if (std::rename((out_stage.path() / name).c_str(), (out_dir / name).c_str()) != 0)
         throw Error({.file = (out_dir / name).string(),
-                     .message = std::string("cannot rename the report file into place: ") + std::strerror(errno),
+                     .message = std::string("cannot rename the report file into place: ") +
+                                std::strerror(errno),
                      .exit_code = 1});
   } catch (...) {
     if (!existed) fs::remove_all(out_dir, ec);

@@ -17,8 +17,8 @@
 namespace csro::report {
 
 struct ReportFiles {
-  std::string markdown;         // report.md
-  std::vector<Figure> figures;  // in the order report.md shows them
+  std::string markdown;            // report.md
+  std::vector<Figure> figures;     // in the order report.md shows them
   std::vector<std::string> notes;  // what report.md says is missing (a figure left out, and why)
 };
 

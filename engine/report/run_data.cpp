@@ -44,7 +44,6 @@ std::string shown(std::string_view s) {
                .message = std::move(message)});
 }
 
-
 const json& member(const json& obj, const std::string& key, const std::string& path,
                    const std::string& file, int line) {
   if (!obj.is_object()) bad(file, line, path, "a JSON object", shown(obj));
@@ -191,7 +190,8 @@ Results parse_results_json(std::string_view text, const std::string& file) {
     const json& files = j["files"];
     if (!files.is_object()) bad(file, 0, "files", "an object of file name: sha256", shown(files));
     for (const auto& [name, v] : files.items()) {
-      const bool known = name == "progress.csv" || name == "eval.jsonl" || name == "trajectories.jsonl";
+      const bool known =
+          name == "progress.csv" || name == "eval.jsonl" || name == "trajectories.jsonl";
       if (!known) bad(file, 0, "files", "progress.csv, eval.jsonl or trajectories.jsonl", name);
       if (!v.is_string() || v.get<std::string>().size() != 64)
         bad(file, 0, "files." + name, "a sha256 in hex", shown(v));
@@ -331,13 +331,16 @@ Run load_run(const fs::path& dir) {
   for (const auto& [name, sha] : run.results.file_sha256) {
     std::error_code ec;
     const fs::path f = dir / name;
-    const std::string found = fs::is_regular_file(f, ec) ? sha256_file(f) : std::string("no such file");
+    const std::string found =
+        fs::is_regular_file(f, ec) ? sha256_file(f) : std::string("no such file");
     if (found != sha)
-      throw Error({.file = f.string(),
-                   .key = "files." + name + " in " + results.string(),
-                   .expected = "sha256 " + sha,
-                   .found = found,
-                   .message = "this is not the file the run finished with (changed, damaged or copied in since)"});
+      throw Error(
+          {.file = f.string(),
+           .key = "files." + name + " in " + results.string(),
+           .expected = "sha256 " + sha,
+           .found = found,
+           .message =
+               "this is not the file the run finished with (changed, damaged or copied in since)"});
   }
   run.curves = parse_progress_csv(read_text(progress, "progress.csv with one row per iteration"),
                                   progress.string());

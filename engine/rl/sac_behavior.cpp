@@ -1,9 +1,10 @@
 #include "engine/rl/sac_behavior.hpp"
 
-#include <Eigen/Dense>
-#include <Eigen/QR>
 #include <algorithm>
 #include <cstring>
+
+#include <Eigen/Dense>
+#include <Eigen/QR>
 
 #include "engine/core/error.hpp"
 
@@ -75,9 +76,9 @@ double dense_flops(std::span<const nn::LayerShape> shapes, int rows, Pass pass) 
   double f = 0.0;
   for (std::size_t l = 0; l < shapes.size(); ++l) {
     const double one = 2.0 * rows * shapes[l].in * shapes[l].out;
-    f += one;                                        // forward
+    f += one;                                             // forward
     if (pass == Pass::train) f += l > 0 ? 2 * one : one;  // dW, and dX above the first layer
-    if (pass == Pass::input_gradient) f += one;      // dX
+    if (pass == Pass::input_gradient) f += one;           // dX
   }
   return f;
 }

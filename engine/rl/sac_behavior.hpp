@@ -32,7 +32,6 @@
 // ThreadPool(1), so many agents run side by side on an outer pool (collect/collect.hpp).
 #pragma once
 
-#include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +39,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "engine/config/schema.hpp"
 #include "engine/core/error.hpp"
@@ -80,8 +81,8 @@ struct SacUpdateStats {
   float critic_loss = 0.0f;
   float actor_loss = 0.0f;  // 0 when the actor was not updated this step
   float alpha_loss = 0.0f;
-  float alpha = 0.0f;       // the temperature used in this update
-  float entropy = 0.0f;     // -mean logp of the actor's sample
+  float alpha = 0.0f;    // the temperature used in this update
+  float entropy = 0.0f;  // -mean logp of the actor's sample
   bool actor_updated = false;
   bool target_updated = false;
 };
@@ -127,8 +128,7 @@ class SacAgent {
         q1_tape_(arena_, "q1.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
         q2_tape_(arena_, "q2.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
         q1t_tape_(arena_, "q1_target.tape", Critic::kShapes, batch_rows_, nn::TapeMode::inference),
-        q2t_tape_(arena_, "q2_target.tape", Critic::kShapes, batch_rows_,
-                  nn::TapeMode::inference),
+        q2t_tape_(arena_, "q2_target.tape", Critic::kShapes, batch_rows_, nn::TapeMode::inference),
         noise_(seed, "collect.update", stream),
         discount_(static_cast<float>(c.discount)),
         tau_(c.critic_tau),
@@ -186,11 +186,11 @@ class SacAgent {
     n += nn::tape_arena_bytes(Actor::kShapes, 1, nn::TapeMode::inference);
     n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::train);
     n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::inference);
-    n += 2 * f(b * S) + f(b * A) + 2 * f(b);                  // batch
-    n += 3 * f(b * (S + A));                                  // x_sa, dx1, dx2
-    n += 10 * f(b * A) + f(b * 2 * A);                        // eps, mean, ..., d_out
-    n += 5 * f(b);                                            // logp, target, dq1, dq2, grad_logp
-    n += f(6 * A);                                            // act scratch
+    n += 2 * f(b * S) + f(b * A) + 2 * f(b);  // batch
+    n += 3 * f(b * (S + A));                  // x_sa, dx1, dx2
+    n += 10 * f(b * A) + f(b * 2 * A);        // eps, mean, ..., d_out
+    n += 5 * f(b);                            // logp, target, dq1, dq2, grad_logp
+    n += f(6 * A);                            // act scratch
     return n;
   }
 
@@ -335,12 +335,12 @@ class SacAgent {
   // Dense-layer FLOPs of one update with or without the actor step (elementwise work left out).
   double update_flops(bool actor_step) const noexcept {
     const int B = batch_rows_;
-    double f = dense_flops(Actor::kShapes, B, Pass::forward);             // pi(s')
-    f += 2 * dense_flops(Critic::kShapes, B, Pass::forward);              // Qt1, Qt2
-    f += 2 * dense_flops(Critic::kShapes, B, Pass::train);                // Q1, Q2 step
+    double f = dense_flops(Actor::kShapes, B, Pass::forward);  // pi(s')
+    f += 2 * dense_flops(Critic::kShapes, B, Pass::forward);   // Qt1, Qt2
+    f += 2 * dense_flops(Critic::kShapes, B, Pass::train);     // Q1, Q2 step
     if (actor_step) {
-      f += dense_flops(Actor::kShapes, B, Pass::train);                   // pi(s) step
-      f += 2 * dense_flops(Critic::kShapes, B, Pass::input_gradient);     // dQ/da at a~
+      f += dense_flops(Actor::kShapes, B, Pass::train);                // pi(s) step
+      f += 2 * dense_flops(Critic::kShapes, B, Pass::input_gradient);  // dQ/da at a~
     }
     return f;
   }
@@ -388,8 +388,8 @@ class SacAgent {
       ErrorInfo info;
       info.file = c.origin();
       info.key = "sac.meta";
-      info.expected = "obs/act/hidden " + std::to_string(S) + "/" + std::to_string(A) + "/" +
-                      std::to_string(H);
+      info.expected =
+          "obs/act/hidden " + std::to_string(S) + "/" + std::to_string(A) + "/" + std::to_string(H);
       info.found = std::to_string(s) + "/" + std::to_string(a) + "/" + std::to_string(h);
       throw Error(info);
     }

@@ -1,10 +1,10 @@
 #include "envs/box2d/planar_robot.hpp"
 
-#include <box2d/box2d.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+
+#include <box2d/box2d.h>
 
 namespace csro::envs::box2d {
 namespace {
@@ -22,12 +22,15 @@ class FrictionRule final : public b2ContactListener {
   void PreSolve(b2Contact* contact, const b2Manifold*) override {
     const b2Fixture* a = contact->GetFixtureA();
     const b2Fixture* b = contact->GetFixtureB();
-    const bool floor = ((a->GetFilterData().categoryBits | b->GetFilterData().categoryBits) & kFloorBits) != 0;
+    const bool floor =
+        ((a->GetFilterData().categoryBits | b->GetFilterData().categoryBits) & kFloorBits) != 0;
     contact->SetFriction(floor ? std::max(a->GetFriction(), b->GetFriction()) : 0.0f);
   }
 };
 
-b2Vec2 cross(float w, b2Vec2 r) { return {-w * r.y, w * r.x}; }
+b2Vec2 cross(float w, b2Vec2 r) {
+  return {-w * r.y, w * r.x};
+}
 b2Vec2 rotate(float angle, b2Vec2 r) {
   const float c = std::cos(angle), s = std::sin(angle);
   return {c * r.x - s * r.y, s * r.x + c * r.y};
@@ -38,7 +41,7 @@ b2Vec2 rotate(float angle, b2Vec2 r) {
 struct PlanarRobot::World {
   ModelSpec model;
   int substeps, velocity_iterations, position_iterations;
-  float h;  // sub-step, s
+  float h;           // sub-step, s
   bool cold = true;  // the next sub-step starts without warm-start impulses
 
   b2World world{b2Vec2(0.0f, -9.81f)};
@@ -49,7 +52,7 @@ struct PlanarRobot::World {
   std::array<std::array<b2Fixture*, kMaxFixtures>, kMaxBodies> fixtures{};
   std::array<int, kMaxBodies> fixture_count{};
   std::array<b2RevoluteJoint*, kMaxJoints> joint{};
-  std::array<b2Body*, kMaxBodies> rotor{};  // body i's armature flywheel (Armature::rotor)
+  std::array<b2Body*, kMaxBodies> rotor{};          // body i's armature flywheel (Armature::rotor)
   std::array<float, kMaxBodies> lumped_armature{};  // armature added to body i's inertia
 
   // body i's hinge (i >= 1): sign, parent, and the torque law's current coefficients
@@ -80,8 +83,9 @@ void PlanarRobot::World::build(const RobotOptions& opt) {
   gfd.filter.maskBits = kRobotBits;
   floor = ground->CreateFixture(&gfd);
 
-  const std::uint16_t mask =
-      !opt.contacts ? 0 : model.self_collision ? (kFloorBits | kRobotBits) : kFloorBits;
+  const std::uint16_t mask = !opt.contacts          ? 0
+                             : model.self_collision ? (kFloorBits | kRobotBits)
+                                                    : kFloorBits;
   for (int i = 0; i < model.body_count; ++i) {
     const BodySpec& s = model.bodies[static_cast<std::size_t>(i)];
     const auto u = static_cast<std::size_t>(i);
@@ -105,7 +109,8 @@ void PlanarRobot::World::build(const RobotOptions& opt) {
     fd.filter.maskBits = mask;
     for (int c = 0; c < s.capsule_count; ++c) {
       const CapsuleSpec& cap = s.capsules[static_cast<std::size_t>(c)];
-      const b2Vec2 a(cap.x0 - s.origin_x, cap.z0 - s.origin_z), b(cap.x1 - s.origin_x, cap.z1 - s.origin_z);
+      const b2Vec2 a(cap.x0 - s.origin_x, cap.z0 - s.origin_z),
+          b(cap.x1 - s.origin_x, cap.z1 - s.origin_z);
       const b2Vec2 d = b - a;
       b2PolygonShape box;
       box.SetAsBox(0.5f * d.Length(), kCoreHalfWidth, 0.5f * (a + b), std::atan2(d.y, d.x));
@@ -172,7 +177,8 @@ void PlanarRobot::World::warm_up() {
     b2Vec2 centre(0.0f, 0.0f);
     for (int c = 0; c < s.capsule_count; ++c) {
       const CapsuleSpec& cap = s.capsules[static_cast<std::size_t>(c)];
-      centre += b2Vec2(0.5f * (cap.x0 + cap.x1) - s.origin_x, 0.5f * (cap.z0 + cap.z1) - s.origin_z);
+      centre +=
+          b2Vec2(0.5f * (cap.x0 + cap.x1) - s.origin_x, 0.5f * (cap.z0 + cap.z1) - s.origin_z);
     }
     body[u]->SetTransform(-(1.0f / static_cast<float>(s.capsule_count)) * centre, 0.0f);
   }
@@ -198,8 +204,10 @@ PlanarRobot::PlanarRobot(const ModelSpec& model, const RobotOptions& options)
   World& w = *w_;
   w.model = model;
   w.substeps = options.substeps > 0 ? options.substeps : model.substeps;
-  w.velocity_iterations = options.velocity_iterations > 0 ? options.velocity_iterations : model.velocity_iterations;
-  w.position_iterations = options.position_iterations > 0 ? options.position_iterations : model.position_iterations;
+  w.velocity_iterations =
+      options.velocity_iterations > 0 ? options.velocity_iterations : model.velocity_iterations;
+  w.position_iterations =
+      options.position_iterations > 0 ? options.position_iterations : model.position_iterations;
   w.h = static_cast<float>(model.control_dt() / w.substeps);
   w.build(options);
   set_scale(PhysicsScale::nominal());
@@ -223,12 +231,24 @@ PlanarRobot::~PlanarRobot() = default;
 PlanarRobot::PlanarRobot(PlanarRobot&&) noexcept = default;
 PlanarRobot& PlanarRobot::operator=(PlanarRobot&&) noexcept = default;
 
-const ModelSpec& PlanarRobot::model() const noexcept { return w_->model; }
-int PlanarRobot::dof_count() const noexcept { return w_->model.dof_count(); }
-int PlanarRobot::substeps() const noexcept { return w_->substeps; }
-double PlanarRobot::substep_seconds() const noexcept { return w_->h; }
-b2World& PlanarRobot::world() noexcept { return w_->world; }
-const b2Body* PlanarRobot::body(int i) const noexcept { return w_->body[static_cast<std::size_t>(i)]; }
+const ModelSpec& PlanarRobot::model() const noexcept {
+  return w_->model;
+}
+int PlanarRobot::dof_count() const noexcept {
+  return w_->model.dof_count();
+}
+int PlanarRobot::substeps() const noexcept {
+  return w_->substeps;
+}
+double PlanarRobot::substep_seconds() const noexcept {
+  return w_->h;
+}
+b2World& PlanarRobot::world() noexcept {
+  return w_->world;
+}
+const b2Body* PlanarRobot::body(int i) const noexcept {
+  return w_->body[static_cast<std::size_t>(i)];
+}
 
 void PlanarRobot::set_scale(const PhysicsScale& scale) noexcept {
   World& w = *w_;
@@ -241,12 +261,13 @@ void PlanarRobot::set_scale(const PhysicsScale& scale) noexcept {
     b2MassData md;
     md.mass = mass;
     md.center = w.com_local[u];
-    md.I = s.inertia * scale.inertia[u] + w.lumped_armature[u] + mass * w.com_local[u].LengthSquared();
+    md.I =
+        s.inertia * scale.inertia[u] + w.lumped_armature[u] + mass * w.com_local[u].LengthSquared();
     w.body[u]->SetMassData(&md);  // ignored for a static (welded) torso
     if (i > 0) w.damping[u] = s.damping * scale.damping[u - 1];
     for (int c = 0; c < s.capsule_count; ++c)
-      w.fixtures[u][static_cast<std::size_t>(c)]->SetFriction(s.capsules[static_cast<std::size_t>(c)].friction *
-                                                              scale.friction[u + 1]);
+      w.fixtures[u][static_cast<std::size_t>(c)]->SetFriction(
+          s.capsules[static_cast<std::size_t>(c)].friction * scale.friction[u + 1]);
   }
 }
 
@@ -328,11 +349,14 @@ void PlanarRobot::step(std::span<const float> ctrl) noexcept {
   }
 }
 
-float PlanarRobot::root_x() const noexcept { return w_->body[0]->GetPosition().x - w_->origin0[0].x; }
+float PlanarRobot::root_x() const noexcept {
+  return w_->body[0]->GetPosition().x - w_->origin0[0].x;
+}
 
 int PlanarRobot::touching_contacts() const noexcept {
   int n = 0;
-  for (const b2Contact* c = w_->world.GetContactList(); c; c = c->GetNext()) n += c->IsTouching() ? 1 : 0;
+  for (const b2Contact* c = w_->world.GetContactList(); c; c = c->GetNext())
+    n += c->IsTouching() ? 1 : 0;
   return n;
 }
 

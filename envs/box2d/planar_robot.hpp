@@ -73,10 +73,10 @@ class PlanarRobot {
   // hinge, already clipped to [-1, 1].
   void step(std::span<const float> ctrl) noexcept;
 
-  float root_x() const noexcept;      // qpos[0]
+  float root_x() const noexcept;  // qpos[0]
   int touching_contacts() const noexcept;
-  float max_joint_gap() const noexcept;  // largest anchor separation over the hinges (m)
-  b2World& world() noexcept;           // for the raw-rate benchmark and tests
+  float max_joint_gap() const noexcept;      // largest anchor separation over the hinges (m)
+  b2World& world() noexcept;                 // for the raw-rate benchmark and tests
   const b2Body* body(int i) const noexcept;  // body i of the model (tests)
 
  private:

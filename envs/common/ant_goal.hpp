@@ -108,8 +108,12 @@ class AntGoalOn {
   int steps() const noexcept { return steps_; }
 
   // PhysicsEnv: the generalized state (spec 4.1)
-  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
-  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
+    robot_.get_state(qpos, qvel);
+  }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
+    robot_.set_state(qpos, qvel);
+  }
 
   Robot& robot() noexcept { return robot_; }
   const Robot& robot() const noexcept { return robot_; }

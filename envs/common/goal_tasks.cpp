@@ -8,7 +8,8 @@
 namespace csro::envs {
 namespace {
 
-// numpy: linspace(0, 2pi, n + 1)[:-1], or n draws of uniform(0, 2pi); the config caps the seed at 2^31 - 1
+// numpy: linspace(0, 2pi, n + 1)[:-1], or n draws of uniform(0, 2pi); the config caps the seed at
+// 2^31 - 1
 std::vector<double> angles(const TaskFamily& family) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   if (!family.randomize) {

@@ -1,6 +1,7 @@
 // The task tables of Ant-Goal and Humanoid-Dir (environments.md 2.3, 2.4), shared by every
 // backend so one config gives the same tasks on ODE and MuJoCo.
-//   ant:      g_k = 2 (cos phi_k, sin phi_k), phi_k = 2 pi k / n (numpy linspace(0, 2pi, n+1)[:-1]);
+//   ant:      g_k = 2 (cos phi_k, sin phi_k), phi_k = 2 pi k / n (numpy linspace(0, 2pi,
+//   n+1)[:-1]);
 //             randomize: phi ~ U(0, 2pi) from numpy's generator seeded with the family's seed
 //             (CSRO seeds 1334: set env.task_seed = 1334 for its set), radius 2.
 //   humanoid: theta_k = 2 pi k / n; randomize: theta ~ U(0, 2pi) (the reference is unseeded;

@@ -5,11 +5,11 @@
 // c = the mass-weighted mean of the bodies' COMs (x, y), 0.003 = MuJoCo's timestep as the
 // reference writes it (so 1.25 x the COM velocity over dt = 0.015), ctrl = 0.4 a (the env box is
 // +-0.4), cfrc_ext = 0 on every backend (CSRO parity). Done when the torso height qpos[2] leaves
-// (1, 2); truncated at 200 steps (also when done there). Observation (376): qpos[2:24] (22), qvel (23),
-// cinert (14 x 10), cvel (14 x 6), qfrc_actuator (23), cfrc_ext (14 x 6), MuJoCo body order with
-// the world's rows (spec 4.2). Reset: qpos0 + U(-0.01, 0.01) on all 24 (the quaternion too), then
-// U(-0.01, 0.01) on the 23 qvel. set_task only sets the direction, as the reference's reset_task
-// does (spec 1.6): the state, step count and episode go on until the next reset. Tasks:
+// (1, 2); truncated at 200 steps (also when done there). Observation (376): qpos[2:24] (22), qvel
+// (23), cinert (14 x 10), cvel (14 x 6), qfrc_actuator (23), cfrc_ext (14 x 6), MuJoCo body order
+// with the world's rows (spec 4.2). Reset: qpos0 + U(-0.01, 0.01) on all 24 (the quaternion too),
+// then U(-0.01, 0.01) on the 23 qvel. set_task only sets the direction, as the reference's
+// reset_task does (spec 1.6): the state, step count and episode go on until the next reset. Tasks:
 // envs/common/goal_tasks.hpp.
 //
 // Robot is a backend's humanoid (ode::HumanoidRobot, mujoco::HumanoidRobot), built from its
@@ -44,7 +44,7 @@ class HumanoidDirOn {
   static constexpr int kMaxSteps = 200;
   static constexpr int kTaskParamDim = 1;  // direction, rad
   static constexpr int kQposDim = 24, kQvelDim = 23;
-  static constexpr int kBodies = 13;  // MuJoCo bodies without the world
+  static constexpr int kBodies = 13;         // MuJoCo bodies without the world
   static constexpr int kRows = kBodies + 1;  // per-body blocks of the observation, world first
   static constexpr double kTimestep = 0.003;
   static constexpr float kCtrlRange = 0.4f;
@@ -103,15 +103,16 @@ class HumanoidDirOn {
     StepResult<kObsDim> out;
     out.obs = observe();
     const double theta = directions_[static_cast<std::size_t>(task_)];
-    const double forward = kForwardWeight *
-                           ((after[0] - before[0]) * std::cos(theta) + (after[1] - before[1]) * std::sin(theta)) /
-                           kTimestep;
+    const double forward =
+        kForwardWeight *
+        ((after[0] - before[0]) * std::cos(theta) + (after[1] - before[1]) * std::sin(theta)) /
+        kTimestep;
     std::array<double, 6 * kRows> cfrc{};
     robot_.external_forces(cfrc);
     double impact_sq = 0.0;
     for (const double f : cfrc) impact_sq += f * f;
-    out.reward = static_cast<float>(forward - kCtrlCost * ctrl_sq - std::min(kImpactCost * impact_sq, kImpactCap) +
-                                    kAliveBonus);
+    out.reward = static_cast<float>(forward - kCtrlCost * ctrl_sq -
+                                    std::min(kImpactCost * impact_sq, kImpactCap) + kAliveBonus);
     Qpos q{};
     Qvel v{};
     robot_.get_state(q, v);
@@ -124,8 +125,12 @@ class HumanoidDirOn {
   int steps() const noexcept { return steps_; }
 
   // PhysicsEnv: the generalized state (spec 4.1)
-  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
-  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
+    robot_.get_state(qpos, qvel);
+  }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
+    robot_.set_state(qpos, qvel);
+  }
 
   Robot& robot() noexcept { return robot_; }
   const Robot& robot() const noexcept { return robot_; }
@@ -144,7 +149,8 @@ class HumanoidDirOn {
     robot_.actuator_forces(qfrc);
     robot_.external_forces(cfrc);
     auto put = [&obs](int at, std::span<const double> block) {
-      for (std::size_t i = 0; i < block.size(); ++i) obs[at + static_cast<int>(i)] = static_cast<float>(block[i]);
+      for (std::size_t i = 0; i < block.size(); ++i)
+        obs[at + static_cast<int>(i)] = static_cast<float>(block[i]);
     };
     put(kCinert, cinert);
     put(kCvel, cvel);

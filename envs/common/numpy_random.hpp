@@ -18,7 +18,8 @@ class NumpyRandom {
   explicit NumpyRandom(std::uint32_t seed) : mt_(seed) {}
   // numpy random_sample(): [0, 1) with 53 bits
   double random_sample() {
-    const std::uint32_t a = static_cast<std::uint32_t>(mt_()) >> 5, b = static_cast<std::uint32_t>(mt_()) >> 6;
+    const std::uint32_t a = static_cast<std::uint32_t>(mt_()) >> 5,
+                        b = static_cast<std::uint32_t>(mt_()) >> 6;
     return (a * 67108864.0 + b) / 9007199254740992.0;
   }
   // numpy uniform(lo, hi) = lo + (hi - lo) * random_sample()

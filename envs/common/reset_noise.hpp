@@ -14,10 +14,12 @@ inline float uniform_noise(const UniformSource& noise, float lo, float hi) noexc
   return lo + (hi - lo) * noise();
 }
 
-// N(0, 1) by Box-Muller (the cosine branch); two uniforms. 1 - u is in (0, 1], so the log is finite.
+// N(0, 1) by Box-Muller (the cosine branch); two uniforms. 1 - u is in (0, 1], so the log is
+// finite.
 inline float normal_noise(const UniformSource& noise) noexcept {
   const double u1 = noise(), u2 = noise();
-  return static_cast<float>(std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2));
+  return static_cast<float>(std::sqrt(-2.0 * std::log(1.0 - u1)) *
+                            std::cos(2.0 * std::numbers::pi * u2));
 }
 
 }  // namespace csro::envs

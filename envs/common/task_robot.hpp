@@ -10,7 +10,9 @@ struct ScalarOf {
   using type = float;
 };
 template <class Robot>
-  requires requires { typename Robot::Scalar; }
+requires requires {
+  typename Robot::Scalar;
+}
 struct ScalarOf<Robot> {
   using type = typename Robot::Scalar;
 };

@@ -24,7 +24,8 @@ void copy(const mjtNum* src, std::span<double> out) noexcept {
 SimRobot::SimRobot(Robot robot, int nq, int nv, int nu, int frame_skip)
     : sim_(model_xml(robot), model_name(robot)), frame_skip_(frame_skip) {
   if (sim_.nq() != nq || sim_.nv() != nv || sim_.model()->nu != nu)
-    throw std::logic_error(std::string(model_name(robot)) + ": the MuJoCo model does not have the expected dofs");
+    throw std::logic_error(std::string(model_name(robot)) +
+                           ": the MuJoCo model does not have the expected dofs");
 }
 
 void SimRobot::get_state(std::span<double> qpos, std::span<double> qvel) const noexcept {
@@ -39,12 +40,14 @@ void SimRobot::step(std::span<const float> ctrl) noexcept {
 }
 
 PlanarRobot::PlanarRobot(const ModelSpec& model, const Options&)
-    : SimRobot(model_of(model), model.dof_count(), model.dof_count(), model.joint_count(), model.frame_skip),
+    : SimRobot(model_of(model), model.dof_count(), model.dof_count(), model.joint_count(),
+               model.frame_skip),
       model_(&model) {
   // set_scale's layout: one geom per body plus the floor (geom 0), in the planar body order
   const mjModel* m = sim_.model();
   if (&model != &kCheetah && (m->nbody != model.body_count + 1 || m->ngeom != model.body_count + 1))
-    throw std::logic_error(std::string(model_name(model_of(model))) + ": the MuJoCo model does not match the planar model spec");
+    throw std::logic_error(std::string(model_name(model_of(model))) +
+                           ": the MuJoCo model does not match the planar model spec");
 }
 
 // spec 2.7 / 6: body b > 0 is planar body b - 1, geom 0 the floor, geom g > 0 the capsule of
@@ -59,7 +62,8 @@ void PlanarRobot::set_scale(const PhysicsScale& s) noexcept {
   }
   for (int j = 0; j < model_->joint_count(); ++j)
     m->dof_damping[3 + j] = m0->dof_damping[3 + j] * s.damping[static_cast<std::size_t>(j)];
-  for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = m0->geom_friction[3 * g] * s.friction[static_cast<std::size_t>(g)];
+  for (int g = 0; g < m->ngeom; ++g)
+    m->geom_friction[3 * g] = m0->geom_friction[3 * g] * s.friction[static_cast<std::size_t>(g)];
 }
 
 std::array<float, 3> PlanarRobot::torso_xpos() const noexcept {
@@ -68,7 +72,8 @@ std::array<float, 3> PlanarRobot::torso_xpos() const noexcept {
 }
 
 AntRobot::AntRobot(const Options&) : SimRobot(Robot::kAnt, 15, 14, 8, 5) {
-  if (sim_.model()->nbody != 14) throw std::logic_error("ant: the MuJoCo model does not have 14 bodies");
+  if (sim_.model()->nbody != 14)
+    throw std::logic_error("ant: the MuJoCo model does not have 14 bodies");
 }
 
 std::array<double, 3> AntRobot::torso_origin() const noexcept {
@@ -76,10 +81,13 @@ std::array<double, 3> AntRobot::torso_origin() const noexcept {
   return {p[0], p[1], p[2]};
 }
 
-void AntRobot::external_forces(std::span<double> out) const noexcept { copy(sim_.data()->cfrc_ext, out); }
+void AntRobot::external_forces(std::span<double> out) const noexcept {
+  copy(sim_.data()->cfrc_ext, out);
+}
 
 HumanoidRobot::HumanoidRobot(const Options&) : SimRobot(Robot::kHumanoid, 24, 23, 17, 5) {
-  if (sim_.model()->nbody != 14) throw std::logic_error("humanoid: the MuJoCo model does not have 14 bodies");
+  if (sim_.model()->nbody != 14)
+    throw std::logic_error("humanoid: the MuJoCo model does not have 14 bodies");
 }
 
 std::array<double, 2> HumanoidRobot::mass_center_xy() const noexcept {
@@ -99,8 +107,12 @@ void HumanoidRobot::com_blocks(std::span<double> cinert, std::span<double> cvel)
   copy(sim_.data()->cvel, cvel);
 }
 
-void HumanoidRobot::actuator_forces(std::span<double> qfrc) const noexcept { copy(sim_.data()->qfrc_actuator, qfrc); }
+void HumanoidRobot::actuator_forces(std::span<double> qfrc) const noexcept {
+  copy(sim_.data()->qfrc_actuator, qfrc);
+}
 
-void HumanoidRobot::external_forces(std::span<double> out) const noexcept { copy(sim_.data()->cfrc_ext, out); }
+void HumanoidRobot::external_forces(std::span<double> out) const noexcept {
+  copy(sim_.data()->cfrc_ext, out);
+}
 
 }  // namespace csro::envs::mujoco

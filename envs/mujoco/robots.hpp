@@ -26,9 +26,15 @@ class SimRobot {
   SimRobot(Robot robot, int nq, int nv, int nu, int frame_skip);
 
   // gym's reset (mj_resetData, write, mj_forward) and set_state (time and ctrl stay)
-  void reset(std::span<const double> qpos, std::span<const double> qvel) noexcept { sim_.reset(qpos, qvel); }
-  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { sim_.set_state(qpos, qvel); }
-  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { sim_.get_state(qpos, qvel); }
+  void reset(std::span<const double> qpos, std::span<const double> qvel) noexcept {
+    sim_.reset(qpos, qvel);
+  }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
+    sim_.set_state(qpos, qvel);
+  }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
+    sim_.get_state(qpos, qvel);
+  }
   void get_state(std::span<double> qpos, std::span<double> qvel) const noexcept;
   // ctrl: one value per actuator, already in its box
   void step(std::span<const float> ctrl) noexcept;

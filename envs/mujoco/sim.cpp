@@ -32,7 +32,8 @@ std::mutex g_load_mutex;
 
 Sim::Sim(std::string_view xml, std::string_view what) {
   if (mj_version() != mjVERSION_HEADER)
-    fail(what, "libmujoco " + std::to_string(mj_version()) + " with headers " + std::to_string(mjVERSION_HEADER));
+    fail(what, "libmujoco " + std::to_string(mj_version()) + " with headers " +
+                   std::to_string(mjVERSION_HEADER));
   // the VFS is ~2 MB of file names: on the heap, set-up only; its file buffers go on every path
   struct VfsFree {
     void operator()(mjVFS* v) const noexcept {
@@ -43,7 +44,8 @@ Sim::Sim(std::string_view xml, std::string_view what) {
   std::unique_ptr<mjVFS, VfsFree> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   const std::string file = std::string(what) + ".xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), file.c_str(), static_cast<int>(xml.size())) != 0) fail(what, "VFS refused the model");
+  if (mj_makeEmptyFileVFS(vfs.get(), file.c_str(), static_cast<int>(xml.size())) != 0)
+    fail(what, "VFS refused the model");
   const int slot = mj_findFileVFS(vfs.get(), file.c_str());
   if (slot < 0) fail(what, "VFS lost the model");
   std::memcpy(vfs->filedata[slot], xml.data(), xml.size());
@@ -59,7 +61,9 @@ Sim::Sim(std::string_view xml, std::string_view what) {
       if (m_) {
         nominal_.reset(mj_copyModel(nullptr, m_.get()));
         d_.reset(mj_makeData(m_.get()));
-        if (d_) mj_forward(m_.get(), d_.get());  // inside the hook: a stack too small for the model errors here
+        if (d_)
+          mj_forward(m_.get(),
+                     d_.get());  // inside the hook: a stack too small for the model errors here
       } else {
         message = error[0] ? error : "mj_loadXML failed";
       }
@@ -68,7 +72,8 @@ Sim::Sim(std::string_view xml, std::string_view what) {
     }
     mju_user_error = previous;
   }
-  if (!message.empty() || !m_ || !nominal_ || !d_) fail(what, message.empty() ? "allocation failed" : message);
+  if (!message.empty() || !m_ || !nominal_ || !d_)
+    fail(what, message.empty() ? "allocation failed" : message);
 }
 
 void Sim::reset(std::span<const double> qpos, std::span<const double> qvel) noexcept {
@@ -89,8 +94,10 @@ void Sim::set_state(std::span<const float> qpos, std::span<const float> qvel) no
 
 void Sim::get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
   const mjData* d = d_.get();
-  for (int i = 0; i < m_->nq; ++i) qpos[static_cast<std::size_t>(i)] = static_cast<float>(d->qpos[i]);
-  for (int i = 0; i < m_->nv; ++i) qvel[static_cast<std::size_t>(i)] = static_cast<float>(d->qvel[i]);
+  for (int i = 0; i < m_->nq; ++i)
+    qpos[static_cast<std::size_t>(i)] = static_cast<float>(d->qpos[i]);
+  for (int i = 0; i < m_->nv; ++i)
+    qvel[static_cast<std::size_t>(i)] = static_cast<float>(d->qvel[i]);
 }
 
 void Sim::step(int frame_skip) noexcept {

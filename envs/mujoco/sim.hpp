@@ -3,11 +3,11 @@
 // one mjData. After construction nothing allocates: MuJoCo steps inside mjData's own arena.
 #pragma once
 
-#include <mujoco/mujoco.h>
-
 #include <memory>
 #include <span>
 #include <string_view>
+
+#include <mujoco/mujoco.h>
 
 #include "envs/env.hpp"
 

@@ -1,5 +1,6 @@
 // Humanoid-Dir on ODE 0.16 (environments.md 2.4, 3.5, 4.2, 7.4): the engine-neutral task
-// (envs/common/humanoid_dir.hpp) on ode::HumanoidRobot, the humanoid of task_robot3d.hpp; its numbers are here.
+// (envs/common/humanoid_dir.hpp) on ode::HumanoidRobot, the humanoid of task_robot3d.hpp; its
+// numbers are here.
 #pragma once
 
 #include "envs/common/humanoid_dir.hpp"

@@ -1,8 +1,8 @@
 #include "envs/ode/ode_init.hpp"
 
-#include <ode/ode.h>
-
 #include <mutex>
+
+#include <ode/ode.h>
 
 namespace csro::envs::ode {
 

@@ -1,12 +1,12 @@
 #include "envs/ode/ode_robot3d.hpp"
 
-#include <ode/ode.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+
+#include <ode/ode.h>
 
 #include "envs/ode/ode_init.hpp"
 
@@ -25,16 +25,34 @@ constexpr int kMaxPointsPerPair = 4;  // spec 7.4
 constexpr double kSolrefTau = 0.02, kImpedance = 0.95;
 constexpr double kSoftK = kImpedance / (kImpedance * kImpedance * kSolrefTau * kSolrefTau);
 constexpr double kSoftB = 2.0 / (kImpedance * kSolrefTau);
-double soft_erp(double h) { return h * kSoftK / (h * kSoftK + kSoftB); }
-double soft_cfm(double h, double m_eff) { return 1.0 / (m_eff * (h * kSoftK + kSoftB)); }
+double soft_erp(double h) {
+  return h * kSoftK / (h * kSoftK + kSoftB);
+}
+double soft_cfm(double h, double m_eff) {
+  return 1.0 / (m_eff * (h * kSoftK + kSoftB));
+}
 
-Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-Vec3 normalized(Vec3 a) { return (1.0 / std::sqrt(dot(a, a))) * a; }
-Vec3 vec(const dReal* p) { return {p[0], p[1], p[2]}; }
+Vec3 operator+(Vec3 a, Vec3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+Vec3 operator-(Vec3 a, Vec3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+Vec3 operator*(double s, Vec3 a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+double dot(Vec3 a, Vec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Vec3 cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Vec3 normalized(Vec3 a) {
+  return (1.0 / std::sqrt(dot(a, a))) * a;
+}
+Vec3 vec(const dReal* p) {
+  return {p[0], p[1], p[2]};
+}
 // ODE's dMatrix3 is 3x4 row-major
 Vec3 rot(const dReal* R, Vec3 v) {
   return {R[0] * v.x + R[1] * v.y + R[2] * v.z, R[4] * v.x + R[5] * v.y + R[6] * v.z,
@@ -107,9 +125,11 @@ void Robot3d::World::build() {
   const RobotSpec3d& s = spec;
   const int nb = s.ode_body_count, nm = static_cast<int>(s.mj_to_ode.size());
   const int nh = static_cast<int>(s.hinges.size()), ng = static_cast<int>(s.geoms.size());
-  if (nb < 1 || nb > kMaxOdeBodies3d || nm < 1 || nm > kMaxMjBodies3d || nh > kMaxHinges3d || ng > kMaxGeoms3d)
-    throw std::invalid_argument("ode robot: model too large for the fixed tables (bodies " + std::to_string(nb) +
-                                ", hinges " + std::to_string(nh) + ", geoms " + std::to_string(ng) + ")");
+  if (nb < 1 || nb > kMaxOdeBodies3d || nm < 1 || nm > kMaxMjBodies3d || nh > kMaxHinges3d ||
+      ng > kMaxGeoms3d)
+    throw std::invalid_argument("ode robot: model too large for the fixed tables (bodies " +
+                                std::to_string(nb) + ", hinges " + std::to_string(nh) + ", geoms " +
+                                std::to_string(ng) + ")");
 
   world = dWorldCreate();
   threading.attach(world);
@@ -149,7 +169,8 @@ void Robot3d::World::build() {
     dMass about_com = mj[u];
     dMassTranslate(&about_com, -about_com.c[0], -about_com.c[1], -about_com.c[2]);
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) mj_inertia0[u][static_cast<std::size_t>(3 * r + c)] = about_com.I[4 * r + c];
+      for (int c = 0; c < 3; ++c)
+        mj_inertia0[u][static_cast<std::size_t>(3 * r + c)] = about_com.I[4 * r + c];
   }
 
   // Armature::joint: a hinge with armature or damping gets its rate row (below) instead
@@ -162,13 +183,15 @@ void Robot3d::World::build() {
   mover.fill(-1);
   parent.fill(-1);
   for (int i = 0; i < nb; ++i) dMassSetZero(&om[static_cast<std::size_t>(i)]);
-  for (int i = 0; i < nm; ++i) dMassAdd(&om[static_cast<std::size_t>(s.mj_to_ode[static_cast<std::size_t>(i)])],
-                                        &mj[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < nm; ++i)
+    dMassAdd(&om[static_cast<std::size_t>(s.mj_to_ode[static_cast<std::size_t>(i)])],
+             &mj[static_cast<std::size_t>(i)]);
   for (int j = 0; j < nh; ++j) {
     const HingeSpec3d& hs = s.hinges[static_cast<std::size_t>(j)];
     const auto c = static_cast<std::size_t>(hs.child);
     if (hs.child <= 0 || hs.child >= nb || hs.parent < 0 || hs.parent >= hs.child || mover[c] >= 0)
-      throw std::invalid_argument("ode robot: hinge " + std::to_string(j) + " must move a later body than its parent, once");
+      throw std::invalid_argument("ode robot: hinge " + std::to_string(j) +
+                                  " must move a later body than its parent, once");
     mover[c] = j;
     parent[c] = hs.parent;
     if (om[c].mass <= 0.0) {
@@ -220,7 +243,9 @@ void Robot3d::World::build() {
     dGeomSetOffsetPosition(id, off.x, off.y, off.z);
     dGeomSetOffsetRotation(id, R);
     dGeomSetCategoryBits(id, kRobotBits);
-    dGeomSetCollideBits(id, !options.contacts ? 0 : s.self_collision ? (kFloorBits | kRobotBits) : kFloorBits);
+    dGeomSetCollideBits(id, !options.contacts  ? 0
+                            : s.self_collision ? (kFloorBits | kRobotBits)
+                                               : kFloorBits);
     geom[static_cast<std::size_t>(g)] = id;
   }
 
@@ -235,8 +260,9 @@ void Robot3d::World::build() {
     excluded[static_cast<std::size_t>(b)][static_cast<std::size_t>(b)] = true;
     int p = parent[static_cast<std::size_t>(b)];
     while (p >= 0 && is_dummy(p)) p = parent[static_cast<std::size_t>(p)];
-    if (p >= 0) excluded[static_cast<std::size_t>(b)][static_cast<std::size_t>(p)] =
-        excluded[static_cast<std::size_t>(p)][static_cast<std::size_t>(b)] = true;
+    if (p >= 0)
+      excluded[static_cast<std::size_t>(b)][static_cast<std::size_t>(p)] =
+          excluded[static_cast<std::size_t>(p)][static_cast<std::size_t>(b)] = true;
   }
 
   // hinges, and their soft stops: effective inertia = the child's subtree about the hinge axis
@@ -251,7 +277,8 @@ void Robot3d::World::build() {
       if (a != hs.child) continue;
       dMass m;
       dBodyGetMass(body[static_cast<std::size_t>(b)], &m);
-      const Vec3 In = {m.I[0] * n.x + m.I[1] * n.y + m.I[2] * n.z, m.I[4] * n.x + m.I[5] * n.y + m.I[6] * n.z,
+      const Vec3 In = {m.I[0] * n.x + m.I[1] * n.y + m.I[2] * n.z,
+                       m.I[4] * n.x + m.I[5] * n.y + m.I[6] * n.z,
                        m.I[8] * n.x + m.I[9] * n.y + m.I[10] * n.z};
       const Vec3 r = com0[static_cast<std::size_t>(b)] - hs.anchor;
       const Vec3 perp = r - dot(r, n) * n;
@@ -259,7 +286,8 @@ void Robot3d::World::build() {
     }
     if (use_row(hs)) inertia += hs.armature;  // else already in the child's I
     dJointID id = dJointCreateHinge(world, nullptr);
-    dJointAttach(id, body[static_cast<std::size_t>(hs.child)], body[static_cast<std::size_t>(hs.parent)]);
+    dJointAttach(id, body[static_cast<std::size_t>(hs.child)],
+                 body[static_cast<std::size_t>(hs.parent)]);
     dJointSetHingeAnchor(id, hs.anchor.x, hs.anchor.y, hs.anchor.z);
     dJointSetHingeAxis(id, n.x, n.y, n.z);
     dJointSetHingeParam(id, dParamLoStop, hs.lo);
@@ -271,7 +299,8 @@ void Robot3d::World::build() {
     if (use_row(hs)) {
       // one row, J qdot = the hinge's rate (child = body1, the axis fixed in the child)
       dJointID row = dJointCreateAMotor(world, nullptr);
-      dJointAttach(row, body[static_cast<std::size_t>(hs.child)], body[static_cast<std::size_t>(hs.parent)]);
+      dJointAttach(row, body[static_cast<std::size_t>(hs.child)],
+                   body[static_cast<std::size_t>(hs.parent)]);
       dJointSetAMotorMode(row, dAMotorUser);
       dJointSetAMotorNumAxes(row, 1);
       dJointSetAMotorAxis(row, 0, 1, n.x, n.y, n.z);
@@ -293,7 +322,8 @@ void Robot3d::World::apply_torques(std::span<const float> ctrl) noexcept {
     const dReal q = dJointGetHingeAngle(hinge[j]), qd = dJointGetHingeAngleRate(hinge[j]);
     const double u = ctrl[static_cast<std::size_t>(hs.actuator)];
     if (rate_row[j] != nullptr) {
-      dJointSetAMotorParam(rate_row[j], dParamVel, hs.armature * qd / (hs.armature + hs.damping * h));
+      dJointSetAMotorParam(rate_row[j], dParamVel,
+                           hs.armature * qd / (hs.armature + hs.damping * h));
       dJointAddHingeTorque(hinge[j], hs.gear * u - hs.stiffness * q);
     } else {
       dJointAddHingeTorque(hinge[j], hs.gear * u - hs.stiffness * q - hs.damping * qd);
@@ -329,7 +359,8 @@ void Robot3d::World::near_callback(void* data, dGeomID a, dGeomID b) {
   w.contact_count += n;
 }
 
-Robot3d::Robot3d(const RobotSpec3d& spec, const Robot3dOptions& options) : w_(std::make_unique<World>()) {
+Robot3d::Robot3d(const RobotSpec3d& spec, const Robot3dOptions& options)
+    : w_(std::make_unique<World>()) {
   ensure_ode_ready();
   World& w = *w_;
   w.spec = spec;
@@ -340,7 +371,8 @@ Robot3d::Robot3d(const RobotSpec3d& spec, const Robot3dOptions& options) : w_(st
   w.build();
   // one warm step from qpos0 with the legs swinging sizes ODE's step arena and the contact
   // group's obstack to this robot; the env then puts the robot where it wants
-  std::vector<float> qpos(static_cast<std::size_t>(qpos_dim()), 0.0f), qvel(static_cast<std::size_t>(qvel_dim()), 0.0f);
+  std::vector<float> qpos(static_cast<std::size_t>(qpos_dim()), 0.0f),
+      qvel(static_cast<std::size_t>(qvel_dim()), 0.0f);
   std::vector<float> ctrl(static_cast<std::size_t>(spec.actuator_count), 1.0f);
   qpos[0] = static_cast<float>(spec.root_origin.x);
   qpos[1] = static_cast<float>(spec.root_origin.y);
@@ -372,13 +404,27 @@ Robot3d::~Robot3d() = default;
 Robot3d::Robot3d(Robot3d&&) noexcept = default;
 Robot3d& Robot3d::operator=(Robot3d&&) noexcept = default;
 
-const RobotSpec3d& Robot3d::spec() const noexcept { return w_->spec; }
-int Robot3d::qpos_dim() const noexcept { return 7 + static_cast<int>(w_->spec.hinges.size()); }
-int Robot3d::qvel_dim() const noexcept { return 6 + static_cast<int>(w_->spec.hinges.size()); }
-int Robot3d::mj_body_count() const noexcept { return static_cast<int>(w_->spec.mj_to_ode.size()); }
-int Robot3d::contact_count() const noexcept { return w_->contact_count; }
-double Robot3d::substep_seconds() const noexcept { return w_->h; }
-int Robot3d::substeps() const noexcept { return w_->substeps; }
+const RobotSpec3d& Robot3d::spec() const noexcept {
+  return w_->spec;
+}
+int Robot3d::qpos_dim() const noexcept {
+  return 7 + static_cast<int>(w_->spec.hinges.size());
+}
+int Robot3d::qvel_dim() const noexcept {
+  return 6 + static_cast<int>(w_->spec.hinges.size());
+}
+int Robot3d::mj_body_count() const noexcept {
+  return static_cast<int>(w_->spec.mj_to_ode.size());
+}
+int Robot3d::contact_count() const noexcept {
+  return w_->contact_count;
+}
+double Robot3d::substep_seconds() const noexcept {
+  return w_->h;
+}
+int Robot3d::substeps() const noexcept {
+  return w_->substeps;
+}
 
 void Robot3d::set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
   ensure_ode_ready();
@@ -478,9 +524,12 @@ void Robot3d::step(std::span<const float> ctrl) noexcept {
   }
 }
 
-double Robot3d::mj_mass(int i) const noexcept { return w_->mj_mass[static_cast<std::size_t>(i)]; }
+double Robot3d::mj_mass(int i) const noexcept {
+  return w_->mj_mass[static_cast<std::size_t>(i)];
+}
 
-void Robot3d::mj_body_kinematics(int i, double com[3], double inertia[6], double omega[3], double vcom[3]) const noexcept {
+void Robot3d::mj_body_kinematics(int i, double com[3], double inertia[6], double omega[3],
+                                 double vcom[3]) const noexcept {
   const World& w = *w_;
   const auto u = static_cast<std::size_t>(i);
   const auto ob = static_cast<std::size_t>(w.spec.mj_to_ode[u]);
@@ -495,11 +544,13 @@ void Robot3d::mj_body_kinematics(int i, double com[3], double inertia[6], double
   double RI[9], Iw[9];
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k)
-      RI[3 * r + k] = R[4 * r + 0] * I0[static_cast<std::size_t>(k)] + R[4 * r + 1] * I0[static_cast<std::size_t>(3 + k)] +
+      RI[3 * r + k] = R[4 * r + 0] * I0[static_cast<std::size_t>(k)] +
+                      R[4 * r + 1] * I0[static_cast<std::size_t>(3 + k)] +
                       R[4 * r + 2] * I0[static_cast<std::size_t>(6 + k)];
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k)
-      Iw[3 * r + k] = RI[3 * r + 0] * R[4 * k + 0] + RI[3 * r + 1] * R[4 * k + 1] + RI[3 * r + 2] * R[4 * k + 2];
+      Iw[3 * r + k] = RI[3 * r + 0] * R[4 * k + 0] + RI[3 * r + 1] * R[4 * k + 1] +
+                      RI[3 * r + 2] * R[4 * k + 2];
   com[0] = c.x, com[1] = c.y, com[2] = c.z;
   inertia[0] = Iw[0], inertia[1] = Iw[4], inertia[2] = Iw[8];
   inertia[3] = Iw[1], inertia[4] = Iw[2], inertia[5] = Iw[5];

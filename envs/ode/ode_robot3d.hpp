@@ -69,19 +69,19 @@ enum class Armature {
 };
 
 struct RobotSpec3d {
-  int ode_body_count = 0;                 // ODE body 0 is the root
-  std::vector<int> mj_to_ode;             // ODE body of each MuJoCo body (0-based, world excluded)
-  std::vector<HingeSpec3d> hinges;        // parents before children
+  int ode_body_count = 0;           // ODE body 0 is the root
+  std::vector<int> mj_to_ode;       // ODE body of each MuJoCo body (0-based, world excluded)
+  std::vector<HingeSpec3d> hinges;  // parents before children
   std::vector<GeomSpec3d> geoms;
-  Vec3 root_origin;                       // MuJoCo root frame origin at qpos0
+  Vec3 root_origin;  // MuJoCo root frame origin at qpos0
   double density = 1000.0;
-  double margin = 0.0;                    // added to collision radii (MuJoCo rests ~ a margin up)
-  double floor_friction = 1.0;            // mu of robot-floor contacts (max rule: floor and robot agree)
-  bool self_collision = false;            // robot-robot contacts (frictionless, condim 1)
+  double margin = 0.0;          // added to collision radii (MuJoCo rests ~ a margin up)
+  double floor_friction = 1.0;  // mu of robot-floor contacts (max rule: floor and robot agree)
+  bool self_collision = false;  // robot-robot contacts (frictionless, condim 1)
   double dummy_mass = 0.01, dummy_inertia = 1e-5;
-  double contact_mass = 1.0;              // effective mass for the contact CFM (kg)
+  double contact_mass = 1.0;  // effective mass for the contact CFM (kg)
   int substeps = 20;
-  double substep = 0.0025;                // s
+  double substep = 0.0025;  // s
   Armature armature = Armature::lumped;
   int actuator_count = 0;
 };
@@ -101,7 +101,7 @@ enum class Solver {
 struct Robot3dOptions {
   bool fixed_root = false;  // root kinematic at its qpos0 pose (the joint-level traces of spec 4.6)
   bool contacts = true;
-  int substeps = 0;         // 0 = the spec's (and the sub-step is scaled to keep the control period)
+  int substeps = 0;  // 0 = the spec's (and the sub-step is scaled to keep the control period)
   Solver solver = Solver::direct;
   int quick_iterations = 50;
   std::optional<Armature> armature;  // unset = the robot's (RobotSpec3d::armature)
@@ -128,10 +128,11 @@ class Robot3d {
   // axes (I_xx, I_yy, I_zz, I_xy, I_xz, I_yz; without lumped armature), angular velocity
   // (world) and COM velocity.
   double mj_mass(int i) const noexcept;
-  void mj_body_kinematics(int i, double com[3], double inertia[6], double omega[3], double vcom[3]) const noexcept;
+  void mj_body_kinematics(int i, double com[3], double inertia[6], double omega[3],
+                          double vcom[3]) const noexcept;
   // sum m_i xipos_i / sum m_i over the MuJoCo bodies
   void mass_center(double out[3]) const noexcept;
-  Vec3 root_origin() const noexcept;  // qpos[0:3] in double
+  Vec3 root_origin() const noexcept;   // qpos[0:3] in double
   int contact_count() const noexcept;  // contact points made by the last sub-step
   double substep_seconds() const noexcept;
   int substeps() const noexcept;

@@ -19,7 +19,9 @@ using HalfCheetahVel = HalfCheetahVelOn<PlanarRobot>;
 using HopperRandParams = RandParamsEnvOn<HopperSpec, PlanarRobot>;
 using WalkerRandParams = RandParamsEnvOn<WalkerSpec, PlanarRobot>;
 
-static_assert(PhysicsEnv<HalfCheetahVel> && PhysicsEnv<HopperRandParams> && PhysicsEnv<WalkerRandParams>);
-static_assert(HalfCheetahVel::kBackend == "ode" && HopperRandParams::kObsDim == 11 && WalkerRandParams::kObsDim == 17);
+static_assert(PhysicsEnv<HalfCheetahVel> && PhysicsEnv<HopperRandParams> &&
+              PhysicsEnv<WalkerRandParams>);
+static_assert(HalfCheetahVel::kBackend == "ode" && HopperRandParams::kObsDim == 11 &&
+              WalkerRandParams::kObsDim == 17);
 
 }  // namespace csro::envs::ode

@@ -1,11 +1,11 @@
 #include "envs/ode/planar_robot.hpp"
 
-#include <ode/ode.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+
+#include <ode/ode.h>
 
 #include "envs/ode/ode_init.hpp"
 
@@ -20,14 +20,17 @@ constexpr double kGlobalErp = 0.2, kGlobalCfm = 1e-5;  // spec 7.4
 // MuJoCo's default soft constraint, solref (tau, zeta) = (0.02, 1), solimp d = d_max = 0.95
 // (spec 4.4): k = d / (d_max^2 tau^2 zeta^2), b = 2 / (d_max tau), per unit effective mass.
 constexpr double kTau = 0.02, kZeta = 1.0, kImp = 0.95;
-constexpr double kSoftK = kImp / (kImp * kImp * kTau * kTau * kZeta * kZeta), kSoftB = 2.0 / (kImp * kTau);
+constexpr double kSoftK = kImp / (kImp * kImp * kTau * kTau * kZeta * kZeta),
+                 kSoftB = 2.0 / (kImp * kTau);
 
 // ODE's ERP/CFM of a spring-damper (k_p, k_d) at step h (ODE manual): ERP = h k_p / (h k_p + k_d),
 // CFM = 1 / (h k_p + k_d).
 struct Soft {
   double erp, cfm;
 };
-Soft spring_damper(double h, double kp, double kd) { return {h * kp / (h * kp + kd), 1.0 / (h * kp + kd)}; }
+Soft spring_damper(double h, double kp, double kd) {
+  return {h * kp / (h * kp + kd), 1.0 / (h * kp + kd)};
+}
 
 // Contacts and stops: spec 7.4's recipe, k_p = m_eff k, k_d = m_eff b (m_eff: the row's effective
 // mass or inertia). This is MuJoCo's transient (how far a limit is overrun when hit at speed);
@@ -35,10 +38,14 @@ Soft spring_damper(double h, double kp, double kd) { return {h * kp / (h * kp + 
 // (1 - d) of the load to the spring). A spring stiffened to match that statics (tried:
 // k_p = m_eff k d / (1 - d), critically damped) lost on 3 of the 4 limit-bound trace entries of
 // spec 4.6 (README_planar.md), so the plain recipe stays.
-Soft mujoco_soft(double h, double m_eff) { return spring_damper(h, m_eff * kSoftK, m_eff * kSoftB); }
+Soft mujoco_soft(double h, double m_eff) {
+  return spring_damper(h, m_eff * kSoftK, m_eff * kSoftB);
+}
 
 // the z-rotation of a quaternion that should be one (w, 0, 0, z)
-double yaw_of(const dReal* q) { return 2.0 * std::atan2(q[3], q[0]); }
+double yaw_of(const dReal* q) {
+  return 2.0 * std::atan2(q[3], q[0]);
+}
 
 }  // namespace
 
@@ -117,19 +124,22 @@ void PlanarRobot::World::build() {
     const auto u = static_cast<std::size_t>(i);
     const BodySpec& s = model.bodies[u];
     origin0[u] = {s.origin_x, s.origin_z};
-    com_local[u] = {static_cast<double>(s.com_x) - s.origin_x, static_cast<double>(s.com_z) - s.origin_z};
+    com_local[u] = {static_cast<double>(s.com_x) - s.origin_x,
+                    static_cast<double>(s.com_z) - s.origin_z};
     dBodyID b = dBodyCreate(world);
     body[u] = b;
     dBodySetPosition(b, s.com_x, s.com_z, 0);  // ODE bodies sit at their COM
     dBodySetAutoDisableFlag(b, 0);
     for (int c = 0; c < s.capsule_count; ++c) {
       const CapsuleSpec& cap = s.capsules[static_cast<std::size_t>(c)];
-      const double dx = static_cast<double>(cap.x1) - cap.x0, dy = static_cast<double>(cap.z1) - cap.z0;
+      const double dx = static_cast<double>(cap.x1) - cap.x0,
+                   dy = static_cast<double>(cap.z1) - cap.z0;
       dGeomID g = dCreateCapsule(space, cap.radius, std::hypot(dx, dy));
       dGeomSetBody(g, b);
       // geom data: 1 + 2 * body + capsule (0 is the floor)
       dGeomSetData(g, reinterpret_cast<void*>(static_cast<std::intptr_t>(1 + 2 * i + c)));
-      dGeomSetOffsetPosition(g, 0.5 * (cap.x0 + cap.x1) - s.com_x, 0.5 * (cap.z0 + cap.z1) - s.com_z, 0);
+      dGeomSetOffsetPosition(g, 0.5 * (cap.x0 + cap.x1) - s.com_x,
+                             0.5 * (cap.z0 + cap.z1) - s.com_z, 0);
       dMatrix3 r;
       dRFromZAxis(r, dx, dy, 0);  // the capsule's axis is its local z
       dGeomSetOffsetRotation(g, r);
@@ -184,11 +194,14 @@ void PlanarRobot::World::near(void* data, dGeomID a, dGeomID b) {
   const auto ia = reinterpret_cast<std::intptr_t>(dGeomGetData(a));
   const auto ib = reinterpret_cast<std::intptr_t>(dGeomGetData(b));
   const bool with_floor = ia == 0 || ib == 0;
-  if (!with_floor && !w.collide[static_cast<std::size_t>((ia - 1) / 2)][static_cast<std::size_t>((ib - 1) / 2)])
+  if (!with_floor &&
+      !w.collide[static_cast<std::size_t>((ia - 1) / 2)][static_cast<std::size_t>((ib - 1) / 2)])
     return;
   const int room = std::min(kPointsPerPair, kMaxContacts - w.contact_count);
   if (room <= 0) return;
-  auto mu_of = [&](std::intptr_t id) { return id == 0 ? w.friction[0] : w.friction[static_cast<std::size_t>(1 + (id - 1) / 2)]; };
+  auto mu_of = [&](std::intptr_t id) {
+    return id == 0 ? w.friction[0] : w.friction[static_cast<std::size_t>(1 + (id - 1) / 2)];
+  };
   // MuJoCo: mu = max of the two geoms; the hopper's body-body geoms are condim 1 (no friction)
   const float mu = with_floor ? std::max(mu_of(ia), mu_of(ib)) : 0.0f;
   dContact* out = &w.contact[static_cast<std::size_t>(w.contact_count)];
@@ -197,7 +210,8 @@ void PlanarRobot::World::near(void* data, dGeomID a, dGeomID b) {
     dContact& c = out[k];
     const dReal* nrm = c.geom.normal;
     // one friction direction, in the plane (the out-of-plane one is Plane2D's business)
-    c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactMu2 | dContactFDir1;
+    c.surface.mode =
+        dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactMu2 | dContactFDir1;
     c.surface.mu = mu;
     c.surface.mu2 = 0;
     c.surface.bounce = 0;
@@ -237,7 +251,8 @@ void PlanarRobot::World::project() {
   }
 }
 
-PlanarRobot::PlanarRobot(const ModelSpec& model, const RobotOptions& options) : w_(std::make_unique<World>()) {
+PlanarRobot::PlanarRobot(const ModelSpec& model, const RobotOptions& options)
+    : w_(std::make_unique<World>()) {
   ensure_ode_ready();
   World& w = *w_;
   w.model = model;
@@ -271,13 +286,27 @@ PlanarRobot::~PlanarRobot() = default;
 PlanarRobot::PlanarRobot(PlanarRobot&&) noexcept = default;
 PlanarRobot& PlanarRobot::operator=(PlanarRobot&&) noexcept = default;
 
-const ModelSpec& PlanarRobot::model() const noexcept { return w_->model; }
-int PlanarRobot::dof_count() const noexcept { return w_->model.dof_count(); }
-int PlanarRobot::substeps() const noexcept { return w_->substeps; }
-double PlanarRobot::substep_seconds() const noexcept { return w_->h; }
-dWorldID PlanarRobot::world() noexcept { return w_->world; }
-dBodyID PlanarRobot::body(int i) const noexcept { return w_->body[static_cast<std::size_t>(i)]; }
-dJointID PlanarRobot::hinge(int joint) const noexcept { return w_->hinge[static_cast<std::size_t>(joint + 1)]; }
+const ModelSpec& PlanarRobot::model() const noexcept {
+  return w_->model;
+}
+int PlanarRobot::dof_count() const noexcept {
+  return w_->model.dof_count();
+}
+int PlanarRobot::substeps() const noexcept {
+  return w_->substeps;
+}
+double PlanarRobot::substep_seconds() const noexcept {
+  return w_->h;
+}
+dWorldID PlanarRobot::world() noexcept {
+  return w_->world;
+}
+dBodyID PlanarRobot::body(int i) const noexcept {
+  return w_->body[static_cast<std::size_t>(i)];
+}
+dJointID PlanarRobot::hinge(int joint) const noexcept {
+  return w_->hinge[static_cast<std::size_t>(joint + 1)];
+}
 
 void PlanarRobot::set_scale(const PhysicsScale& scale) noexcept {
   World& w = *w_;
@@ -330,7 +359,8 @@ void PlanarRobot::set_state(std::span<const float> qpos, std::span<const float> 
   std::array<double, kMaxBodies> omega{};
   std::array<std::array<double, 2>, kMaxBodies> origin{}, velocity{};
   auto rotate = [](double a, double x, double y) {
-    return std::array<double, 2>{std::cos(a) * x - std::sin(a) * y, std::sin(a) * x + std::cos(a) * y};
+    return std::array<double, 2>{std::cos(a) * x - std::sin(a) * y,
+                                 std::sin(a) * x + std::cos(a) * y};
   };
   w.theta[0] = -static_cast<double>(qpos[2]);
   omega[0] = -static_cast<double>(qvel[2]);
@@ -342,7 +372,8 @@ void PlanarRobot::set_state(std::span<const float> qpos, std::span<const float> 
     const auto d = static_cast<std::size_t>(i + 2);
     w.theta[u] = w.theta[p] + w.sigma[u] * qpos[d];
     omega[u] = omega[p] + w.sigma[u] * qvel[d];
-    const auto r = rotate(w.theta[p], w.origin0[u][0] - w.origin0[p][0], w.origin0[u][1] - w.origin0[p][1]);
+    const auto r =
+        rotate(w.theta[p], w.origin0[u][0] - w.origin0[p][0], w.origin0[u][1] - w.origin0[p][1]);
     origin[u] = {origin[p][0] + r[0], origin[p][1] + r[1]};
     velocity[u] = {velocity[p][0] - omega[p] * r[1], velocity[p][1] + omega[p] * r[0]};
   }
@@ -380,7 +411,8 @@ void PlanarRobot::get_state(std::span<float> qpos, std::span<float> qvel) const 
     const auto u = static_cast<std::size_t>(i);
     const auto pa = static_cast<std::size_t>(m.bodies[u].parent);
     qpos[u + 2] = static_cast<float>(w.sigma[u] * (w.theta[u] - w.theta[pa]));
-    qvel[u + 2] = static_cast<float>(w.sigma[u] * (dBodyGetAngularVel(w.body[u])[2] - dBodyGetAngularVel(w.body[pa])[2]));
+    qvel[u + 2] = static_cast<float>(
+        w.sigma[u] * (dBodyGetAngularVel(w.body[u])[2] - dBodyGetAngularVel(w.body[pa])[2]));
   }
 }
 
@@ -406,8 +438,12 @@ float PlanarRobot::root_x() const noexcept {
   return static_cast<float>(dBodyGetPosition(w.body[0])[0] - cx - w.origin0[0][0]);
 }
 
-int PlanarRobot::touching_contacts() const noexcept { return w_->contact_count; }
-float PlanarRobot::contact_friction(int k) const noexcept { return w_->contact_mu[static_cast<std::size_t>(k)]; }
+int PlanarRobot::touching_contacts() const noexcept {
+  return w_->contact_count;
+}
+float PlanarRobot::contact_friction(int k) const noexcept {
+  return w_->contact_mu[static_cast<std::size_t>(k)];
+}
 
 float PlanarRobot::max_joint_gap() const noexcept {
   double gap = 0.0;

@@ -18,12 +18,12 @@
 // constructor reserves ODE's step memory and warms its contact group; see the .cpp).
 #pragma once
 
-#include <ode/common.h>
-
 #include <array>
 #include <memory>
 #include <span>
 #include <string_view>
+
+#include <ode/common.h>
 
 #include "envs/env.hpp"
 #include "envs/planar/controls.hpp"
@@ -70,9 +70,9 @@ class PlanarRobot {
   // contacts made in the last sub-step, and the friction coefficient each one used
   int touching_contacts() const noexcept;
   float contact_friction(int k) const noexcept;
-  float max_joint_gap() const noexcept;  // largest anchor separation over the hinges (m)
-  dWorldID world() noexcept;              // for tests
-  dBodyID body(int i) const noexcept;     // body i of the model (tests)
+  float max_joint_gap() const noexcept;      // largest anchor separation over the hinges (m)
+  dWorldID world() noexcept;                 // for tests
+  dBodyID body(int i) const noexcept;        // body i of the model (tests)
   dJointID hinge(int joint) const noexcept;  // the hinge of body joint + 1 (tests)
 
  private:

@@ -37,15 +37,22 @@ void TaskRobot3d::com_blocks(std::span<double> cinert, std::span<double> cvel) c
     const double d[3] = {com[0] - croot[0], com[1] - croot[1], com[2] - croot[2]};
     const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     // parallel axes: I_c = I_com + m (|d|^2 E - d d^T)
-    const double ci[10] = {inertia[0] + m * (dd - d[0] * d[0]), inertia[1] + m * (dd - d[1] * d[1]),
-                           inertia[2] + m * (dd - d[2] * d[2]), inertia[3] - m * d[0] * d[1],
-                           inertia[4] - m * d[0] * d[2],        inertia[5] - m * d[1] * d[2],
-                           m * d[0], m * d[1], m * d[2], m};
+    const double ci[10] = {inertia[0] + m * (dd - d[0] * d[0]),
+                           inertia[1] + m * (dd - d[1] * d[1]),
+                           inertia[2] + m * (dd - d[2] * d[2]),
+                           inertia[3] - m * d[0] * d[1],
+                           inertia[4] - m * d[0] * d[2],
+                           inertia[5] - m * d[1] * d[2],
+                           m * d[0],
+                           m * d[1],
+                           m * d[2],
+                           m};
     const auto row = static_cast<std::size_t>(b + 1);
     for (std::size_t k = 0; k < 10; ++k) cinert[10 * row + k] = ci[k];
     // the body-fixed point at c_root moves with v_com + omega x (c_root - com)
     const double r[3] = {-d[0], -d[1], -d[2]};
-    const double vc[3] = {vcom[0] + omega[1] * r[2] - omega[2] * r[1], vcom[1] + omega[2] * r[0] - omega[0] * r[2],
+    const double vc[3] = {vcom[0] + omega[1] * r[2] - omega[2] * r[1],
+                          vcom[1] + omega[2] * r[0] - omega[0] * r[2],
                           vcom[2] + omega[0] * r[1] - omega[1] * r[0]};
     for (std::size_t k = 0; k < 3; ++k) {
       cvel[6 * row + k] = omega[k];

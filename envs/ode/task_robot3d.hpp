@@ -18,12 +18,13 @@ class TaskRobot3d : public Robot3d {
 
   TaskRobot3d(const RobotSpec3d& spec, const Options& options) : Robot3d(spec, options) {}
 
-  // an episode's start: set_state (normalises the quaternion as MuJoCo's integrator does), controls 0
+  // an episode's start: set_state (normalises the quaternion as MuJoCo's integrator does), controls
+  // 0
   void reset(std::span<const float> qpos, std::span<const float> qvel) noexcept;
   // One control period; ctrl: one value per actuator, already in its box.
   void step(std::span<const float> ctrl) noexcept;
 
-  std::array<double, 3> torso_origin() const noexcept;   // qpos[0:3] in double
+  std::array<double, 3> torso_origin() const noexcept;    // qpos[0:3] in double
   std::array<double, 2> mass_center_xy() const noexcept;  // of mass_center()
   // MuJoCo's cinert (10 per body) and cvel (6 per body) about c_root = the whole robot's COM
   // (spec 4.2), MuJoCo body order; row 0 (the world) is left as it is (zero).

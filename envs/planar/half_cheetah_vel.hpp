@@ -51,7 +51,8 @@ class HalfCheetahVelOn {
 
   HalfCheetahVelOn() : HalfCheetahVelOn(TaskFamily{}) {}
   // n_tasks >= 1 (the caller validates the config); `options` is for tests and benchmarks.
-  explicit HalfCheetahVelOn(const TaskFamily& family, const Options& options = {}) : robot_(kCheetah, options) {
+  explicit HalfCheetahVelOn(const TaskFamily& family, const Options& options = {})
+      : robot_(kCheetah, options) {
     if (family.n_tasks < 1) throw std::invalid_argument("cheetah_vel: n_tasks must be at least 1");
     velocities_.resize(static_cast<std::size_t>(family.n_tasks));
     if (family.randomize) {
@@ -101,8 +102,12 @@ class HalfCheetahVelOn {
   int steps() const noexcept { return steps_; }
 
   // PhysicsEnv: the generalized state (spec 4.1), kQposDim = kQvelDim values each
-  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
-  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
+    robot_.get_state(qpos, qvel);
+  }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
+    robot_.set_state(qpos, qvel);
+  }
 
   float target_velocity() const noexcept { return velocities_[static_cast<std::size_t>(task_)]; }
   Robot& robot() noexcept { return robot_; }

@@ -22,15 +22,15 @@ struct CapsuleSpec {
 // Body 0 is the torso on the three root dofs; body i > 0 hangs on a hinge at its frame origin.
 struct BodySpec {
   std::string_view name;
-  int parent;            // index of the parent body; -1 for the torso
+  int parent;                // index of the parent body; -1 for the torso
   float origin_x, origin_z;  // body frame origin = joint anchor (world, qpos0)
   float com_x, com_z;
-  float mass;            // kg
-  float inertia;         // I_yy about the COM, kg m^2
+  float mass;     // kg
+  float inertia;  // I_yy about the COM, kg m^2
   std::array<CapsuleSpec, 2> capsules;
   int capsule_count;
   // the hinge to the parent (unused for the torso)
-  float axis_y;          // MuJoCo hinge axis y component: +1 (cheetah) or -1 (hopper, walker)
+  float axis_y;              // MuJoCo hinge axis y component: +1 (cheetah) or -1 (hopper, walker)
   float range_lo, range_hi;  // MuJoCo joint range, rad
   float stiffness, damping, armature, gear;
 };
@@ -39,9 +39,10 @@ struct ModelSpec {
   std::string_view name;
   int body_count;
   std::array<BodySpec, kMaxBodies> bodies;
-  double timestep;    // MuJoCo timestep, s
-  int frame_skip;     // control period dt = timestep * frame_skip
-  float root_z_ref;   // qpos[1] = torso origin z - root_z_ref (cheetah 0.7; hopper/walker 0: absolute)
+  double timestep;  // MuJoCo timestep, s
+  int frame_skip;   // control period dt = timestep * frame_skip
+  float
+      root_z_ref;  // qpos[1] = torso origin z - root_z_ref (cheetah 0.7; hopper/walker 0: absolute)
   float floor_friction;
   bool self_collision;  // hopper: non-adjacent bodies collide (frictionless, condim 1)
   // Box2D stepping: sub-steps per control period (one per MuJoCo step, so the sub-step is
@@ -82,14 +83,18 @@ inline constexpr ModelSpec kCheetah = [] {
                              {CapsuleSpec{-0.5f, 0.7f, 0.5f, 0.7f, r, mu},
                               CapsuleSpec{0.4854f, 0.7033f, 0.7146f, 0.8967f, r, mu}},
                              2);
-  m.bodies[1] = link("bthigh", 0, -0.5f, 0.7f, -0.40f, 0.570f, 1.54351f, 0.0168443f,
-                     {-0.4887f, 0.6847f, -0.3113f, 0.4553f, r, mu}, 1, -0.52f, 1.05f, 240, 6, a, 120);
-  m.bodies[2] = link("bshin", 1, -0.34f, 0.45f, -0.48f, 0.380f, 1.58745f, 0.0182674f,
-                     {-0.3455f, 0.4465f, -0.6145f, 0.3135f, r, mu}, 1, -0.785f, 0.785f, 180, 4.5f, a, 90);
-  m.bodies[3] = link("bfoot", 2, -0.62f, 0.31f, -0.59f, 0.213f, 1.09540f, 0.00635242f,
-                     {-0.5649f, 0.1224f, -0.6151f, 0.3036f, r, mu}, 1, -0.4f, 0.785f, 120, 3, a, 60);
-  m.bodies[4] = link("fthigh", 0, 0.5f, 0.7f, 0.43f, 0.580f, 1.43808f, 0.0137396f,
-                     {0.3639f, 0.4646f, 0.4961f, 0.6954f, r, mu}, 1, -1.0f, 0.7f, 180, 4.5f, a, 120);
+  m.bodies[1] =
+      link("bthigh", 0, -0.5f, 0.7f, -0.40f, 0.570f, 1.54351f, 0.0168443f,
+           {-0.4887f, 0.6847f, -0.3113f, 0.4553f, r, mu}, 1, -0.52f, 1.05f, 240, 6, a, 120);
+  m.bodies[2] =
+      link("bshin", 1, -0.34f, 0.45f, -0.48f, 0.380f, 1.58745f, 0.0182674f,
+           {-0.3455f, 0.4465f, -0.6145f, 0.3135f, r, mu}, 1, -0.785f, 0.785f, 180, 4.5f, a, 90);
+  m.bodies[3] =
+      link("bfoot", 2, -0.62f, 0.31f, -0.59f, 0.213f, 1.09540f, 0.00635242f,
+           {-0.5649f, 0.1224f, -0.6151f, 0.3036f, r, mu}, 1, -0.4f, 0.785f, 120, 3, a, 60);
+  m.bodies[4] =
+      link("fthigh", 0, 0.5f, 0.7f, 0.43f, 0.580f, 1.43808f, 0.0137396f,
+           {0.3639f, 0.4646f, 0.4961f, 0.6954f, r, mu}, 1, -1.0f, 0.7f, 180, 4.5f, a, 120);
   m.bodies[5] = link("fshin", 4, 0.36f, 0.46f, 0.425f, 0.370f, 1.20084f, 0.00822211f,
                      {0.4849f, 0.2825f, 0.3651f, 0.4575f, r, mu}, 1, -1.2f, 0.87f, 120, 3, a, 60);
   m.bodies[6] = link("ffoot", 5, 0.49f, 0.28f, 0.535f, 0.210f, 0.88452f, 0.00352911f,
@@ -116,12 +121,13 @@ inline constexpr ModelSpec kHopper = [] {
   m.body_count = 4;
   m.bodies[0] = detail::root("torso", 0.0f, 1.25f, 0.0f, 1.25f, 3.66519f, 0.0692459f,
                              {CapsuleSpec{0, 1.05f, 0, 1.45f, 0.05f, mu}, {}}, 1);
-  m.bodies[1] = link("thigh", 0, 0, 1.05f, 0, 0.825f, 4.05789f, 0.0932988f, {0, 0.6f, 0, 1.05f, 0.05f, mu},
-                     -1, -150 * kDeg, 0, 0, 1, 1, 200);
-  m.bodies[2] = link("leg", 1, 0, 0.6f, 0, 0.35f, 2.78136f, 0.0723025f, {0, 0.1f, 0, 0.6f, 0.04f, mu},
-                     -1, -150 * kDeg, 0, 0, 1, 1, 200);
-  m.bodies[3] = link("foot", 2, 0, 0.1f, 0.065f, 0.1f, 5.31557f, 0.103523f,
-                     {-0.13f, 0.1f, 0.26f, 0.1f, 0.06f, 2.0f}, -1, -45 * kDeg, 45 * kDeg, 0, 1, 1, 200);
+  m.bodies[1] = link("thigh", 0, 0, 1.05f, 0, 0.825f, 4.05789f, 0.0932988f,
+                     {0, 0.6f, 0, 1.05f, 0.05f, mu}, -1, -150 * kDeg, 0, 0, 1, 1, 200);
+  m.bodies[2] = link("leg", 1, 0, 0.6f, 0, 0.35f, 2.78136f, 0.0723025f,
+                     {0, 0.1f, 0, 0.6f, 0.04f, mu}, -1, -150 * kDeg, 0, 0, 1, 1, 200);
+  m.bodies[3] =
+      link("foot", 2, 0, 0.1f, 0.065f, 0.1f, 5.31557f, 0.103523f,
+           {-0.13f, 0.1f, 0.26f, 0.1f, 0.06f, 2.0f}, -1, -45 * kDeg, 45 * kDeg, 0, 1, 1, 200);
   m.timestep = 0.004;
   m.frame_skip = 4;
   m.root_z_ref = 0.0f;
@@ -150,9 +156,9 @@ inline constexpr ModelSpec kWalker = [] {
                        {0, 0.6f, 0, 1.05f, 0.05f, mu}, -1, -150 * kDeg, 0, 0, d, a, 100);
     m.bodies[b + 1] = link(side ? "leg_left" : "leg", b, 0, 0.6f, 0, 0.35f, 2.78136f, 0.0723025f,
                            {0, 0.1f, 0, 0.6f, 0.04f, mu}, -1, -150 * kDeg, 0, 0, d, a, 100);
-    m.bodies[b + 2] = link(side ? "foot_left" : "foot", b + 1, 0, 0.1f, 0.1f, 0.1f, 3.16673f, 0.0239977f,
-                           {0, 0.1f, 0.2f, 0.1f, 0.06f, side ? 1.9f : mu}, -1, -45 * kDeg, 45 * kDeg, 0, d,
-                           a, 100);
+    m.bodies[b + 2] = link(side ? "foot_left" : "foot", b + 1, 0, 0.1f, 0.1f, 0.1f, 3.16673f,
+                           0.0239977f, {0, 0.1f, 0.2f, 0.1f, 0.06f, side ? 1.9f : mu}, -1,
+                           -45 * kDeg, 45 * kDeg, 0, d, a, 100);
   }
   m.timestep = 0.004;
   m.frame_skip = 4;
@@ -167,10 +173,10 @@ inline constexpr ModelSpec kWalker = [] {
 
 // Per-task multipliers on the nominal model (rand-params, spec 2.7); 1 everywhere = nominal.
 struct PhysicsScale {
-  std::array<float, kMaxBodies> mass;         // per body
-  std::array<float, kMaxBodies> inertia;      // per body, on I_yy about the COM
-  std::array<float, kMaxJoints> damping;      // per hinge (body i's hinge is i - 1)
-  std::array<float, kMaxBodies + 1> friction; // [0] the floor, [1 + i] body i's capsules
+  std::array<float, kMaxBodies> mass;          // per body
+  std::array<float, kMaxBodies> inertia;       // per body, on I_yy about the COM
+  std::array<float, kMaxJoints> damping;       // per hinge (body i's hinge is i - 1)
+  std::array<float, kMaxBodies + 1> friction;  // [0] the floor, [1 + i] body i's capsules
   static PhysicsScale nominal() noexcept {
     PhysicsScale s;
     s.mass.fill(1.0f);

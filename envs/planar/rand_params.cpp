@@ -4,12 +4,15 @@
 
 namespace csro::envs {
 
-std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks, std::uint64_t seed) {
+std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks,
+                                             std::uint64_t seed) {
   constexpr double kLogScaleLimit = 3.0;
   // numpy's seed must fit 32 bits; the config caps env.task_seed at 2^31 - 1
   NumpyRandom rng(static_cast<std::uint32_t>(seed));
   const int nbody = model.body_count + 1, ngeom = model.body_count + 1, nv = model.dof_count();
-  auto draw = [&](double base) { return static_cast<float>(std::pow(base, rng.uniform(-kLogScaleLimit, kLogScaleLimit))); };
+  auto draw = [&](double base) {
+    return static_cast<float>(std::pow(base, rng.uniform(-kLogScaleLimit, kLogScaleLimit)));
+  };
   std::vector<PhysicsScale> tasks(static_cast<std::size_t>(n_tasks), PhysicsScale::nominal());
   for (PhysicsScale& s : tasks) {
     for (int b = 0; b < nbody; ++b) {
@@ -35,7 +38,8 @@ std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks
 }
 
 void flatten_rand_params(const ModelSpec& model, const PhysicsScale& s, float* out) {
-  const auto n = static_cast<std::size_t>(model.body_count), j = static_cast<std::size_t>(model.joint_count());
+  const auto n = static_cast<std::size_t>(model.body_count),
+             j = static_cast<std::size_t>(model.joint_count());
   for (std::size_t b = 0; b < n; ++b) *out++ = s.mass[b];
   for (std::size_t b = 0; b < n; ++b) *out++ = s.inertia[b];
   for (std::size_t k = 0; k < j; ++k) *out++ = s.damping[k];

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "envs/planar/planar_model.hpp"
 #include "envs/common/numpy_random.hpp"
+#include "envs/planar/planar_model.hpp"
 
 namespace csro::envs {
 
@@ -14,7 +14,8 @@ namespace csro::envs {
 // geom_friction (ngeom x 3, the floor first, then one geom per body), in that order; the
 // multiplier is 1.5^u (damping 1.3^u). Only the elements a planar model feels are kept: the
 // bodies' masses, their I_yy (principal index 1), the hinges' damping and the sliding friction.
-std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks, std::uint64_t seed);
+std::vector<PhysicsScale> sample_rand_params(const ModelSpec& model, int n_tasks,
+                                             std::uint64_t seed);
 
 // The kept multipliers flattened: mass[body], inertia[body], damping[hinge], friction[floor, body].
 constexpr int rand_param_dim(const ModelSpec& model) {

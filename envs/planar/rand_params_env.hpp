@@ -59,8 +59,10 @@ class RandParamsEnvOn {
 
   RandParamsEnvOn() : RandParamsEnvOn(TaskFamily{}) {}
   // n_tasks >= 1 (the caller validates the config); `options` is for tests and benchmarks.
-  explicit RandParamsEnvOn(const TaskFamily& family, const Options& options = {}) : robot_(kModel, options) {
-    if (family.n_tasks < 1) throw std::invalid_argument(std::string(kName) + ": n_tasks must be at least 1");
+  explicit RandParamsEnvOn(const TaskFamily& family, const Options& options = {})
+      : robot_(kModel, options) {
+    if (family.n_tasks < 1)
+      throw std::invalid_argument(std::string(kName) + ": n_tasks must be at least 1");
     scales_ = sample_rand_params(kModel, family.n_tasks, family.seed);
     params_.resize(scales_.size() * kTaskParamDim);
     for (std::size_t t = 0; t < scales_.size(); ++t)
@@ -73,7 +75,9 @@ class RandParamsEnvOn {
   std::span<const float> task_params(int task) const noexcept {
     return {params_.data() + static_cast<std::size_t>(task) * kTaskParamDim, kTaskParamDim};
   }
-  const PhysicsScale& task_scale(int task) const noexcept { return scales_[static_cast<std::size_t>(task)]; }
+  const PhysicsScale& task_scale(int task) const noexcept {
+    return scales_[static_cast<std::size_t>(task)];
+  }
 
   // Installs the task's parameters and puts the robot back at qpos0 (rlkit's reset_task resets).
   void set_task(int task) noexcept {
@@ -111,8 +115,12 @@ class RandParamsEnvOn {
   int steps() const noexcept { return steps_; }
 
   // PhysicsEnv: the generalized state (spec 4.1), kQposDim = kQvelDim values each
-  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept { robot_.get_state(qpos, qvel); }
-  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept { robot_.set_state(qpos, qvel); }
+  void get_state(std::span<float> qpos, std::span<float> qvel) const noexcept {
+    robot_.get_state(qpos, qvel);
+  }
+  void set_state(std::span<const float> qpos, std::span<const float> qvel) noexcept {
+    robot_.set_state(qpos, qvel);
+  }
 
   Robot& robot() noexcept { return robot_; }
   const Robot& robot() const noexcept { return robot_; }
@@ -125,9 +133,11 @@ class RandParamsEnvOn {
   static Obs observe(const State& qpos, const State& qvel) noexcept {
     constexpr auto clip = static_cast<Scalar>(kVelocityClip);
     Obs obs;
-    for (int i = 1; i < kDofs; ++i) obs[i - 1] = static_cast<float>(qpos[static_cast<std::size_t>(i)]);
+    for (int i = 1; i < kDofs; ++i)
+      obs[i - 1] = static_cast<float>(qpos[static_cast<std::size_t>(i)]);
     for (int i = 0; i < kDofs; ++i)
-      obs[kDofs - 1 + i] = static_cast<float>(std::clamp(qvel[static_cast<std::size_t>(i)], -clip, clip));
+      obs[kDofs - 1 + i] =
+          static_cast<float>(std::clamp(qvel[static_cast<std::size_t>(i)], -clip, clip));
     return obs;
   }
   Obs observe() const noexcept {

@@ -1,23 +1,30 @@
 // Reference transcendental and loss kernels: plain scalar loops. The transcendentals come from
 // kernels/math.hpp instantiated with VecF1, so the SIMD variants (kernels/x86/*/math.cpp) can
 // reproduce every output bit for bit; each loss below states its op order, which they follow.
+#include "kernels/math.hpp"
+
 #include <cmath>
 #include <cstdint>
 
 #include "kernels/detail/parts.hpp"
-#include "kernels/math.hpp"
 
 namespace csro::kernels::detail {
 namespace {
 
 using simd::VecF1;
 
-float exp1(float x) { return simd::exp_v(VecF1{x}).v; }
-float log1(float x) { return simd::log_v(VecF1{x}).v; }
-float tanh1(float x) { return simd::tanh_v(VecF1{x}).v; }
+float exp1(float x) {
+  return simd::exp_v(VecF1{x}).v;
+}
+float log1(float x) {
+  return simd::log_v(VecF1{x}).v;
+}
+float tanh1(float x) {
+  return simd::tanh_v(VecF1{x}).v;
+}
 
 constexpr float kHalfLog2Pi = 0.918938533204672742f;  // log(2 pi) / 2
-constexpr float kTanhLogEps = 1e-6f;                   // rlkit TanhNormal
+constexpr float kTanhLogEps = 1e-6f;                  // rlkit TanhNormal
 
 // ---- elementwise ------------------------------------------------------------------------------
 void exp_ref(std::size_t count, const float* x, float* y) {
@@ -77,8 +84,8 @@ void tanh_gaussian_backward_ref(int rows, int dim, const float* log_std, const f
 }
 
 // ---- Gaussian NLL (variational net) -----------------------------------------------------------
-void gaussian_nll_forward_ref(std::size_t count, const float* e, const float* mu,
-                              const float* var, float* nll) {
+void gaussian_nll_forward_ref(std::size_t count, const float* e, const float* mu, const float* var,
+                              float* nll) {
   for (std::size_t i = 0; i < count; ++i) {
     const float d = e[i] - mu[i];
     nll[i] = d * d / (var[i] + var[i]) + 0.5f * log1(var[i]);
@@ -86,9 +93,8 @@ void gaussian_nll_forward_ref(std::size_t count, const float* e, const float* mu
 }
 
 // d/dmu = (mu - e) / var;  d/dvar = (1 - (e - mu)^2 / var) / (2 var)
-void gaussian_nll_backward_ref(std::size_t count, const float* e, const float* mu,
-                               const float* var, const float* grad, float* grad_mu,
-                               float* grad_var) {
+void gaussian_nll_backward_ref(std::size_t count, const float* e, const float* mu, const float* var,
+                               const float* grad, float* grad_mu, float* grad_var) {
   for (std::size_t i = 0; i < count; ++i) {
     const float g = grad ? grad[i] : 1.0f;
     const float d = e[i] - mu[i];
@@ -164,7 +170,8 @@ float focal_loss_ref(int t, int dim, const float* z, const std::int32_t* task_id
   const float neg_den = static_cast<float>(n_neg) + 1e-3f;
   const float two_over_dim = 2.0f / static_cast<float>(dim > 0 ? dim : 1);
   if (grad_z)
-    for (std::size_t i = 0; i < static_cast<std::size_t>(t) * (dim > 0 ? dim : 0); ++i) grad_z[i] = 0.0f;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(t) * (dim > 0 ? dim : 0); ++i)
+      grad_z[i] = 0.0f;
   float pos = 0.0f, neg = 0.0f;
   for (int p = 0; p < t; ++p) {
     for (int q = p + 1; q < t; ++q) {

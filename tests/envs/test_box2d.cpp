@@ -1,15 +1,14 @@
 // The Box2D planar robots (envs/box2d): MuJoCo reference traces (environments.md 4.5-4.6),
 // observation layout, rewards, termination, task families, reset, determinism and no heap use.
-#include <doctest/doctest.h>
-
-#include <box2d/box2d.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <type_traits>
+
+#include <box2d/box2d.h>
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 #include "envs/box2d/half_cheetah_vel.hpp"
@@ -33,7 +32,9 @@ namespace {
 using namespace csro::envs;
 using namespace csro::envs::box2d;
 
-float draw_uniform(void* state) { return static_cast<csro::Rng*>(state)->uniform(); }
+float draw_uniform(void* state) {
+  return static_cast<csro::Rng*>(state)->uniform();
+}
 
 template <class E>
 typename E::Act random_action(csro::Rng& rng) {
@@ -245,7 +246,7 @@ TEST_SUITE("unit") {
     const HalfCheetahVel::Obs obs = cheetah.observe();
     for (int i = 0; i < 8; ++i) CHECK(obs[i] == q[static_cast<std::size_t>(i + 1)]);
     for (int i = 0; i < 9; ++i) CHECK(obs[8 + i] == v[static_cast<std::size_t>(i)]);
-    CHECK(obs[17] == doctest::Approx(0.3f));   // torso origin x
+    CHECK(obs[17] == doctest::Approx(0.3f));  // torso origin x
     CHECK(obs[18] == 0.0f);
     CHECK(obs[19] == doctest::Approx(0.65f));  // 0.7 + rootz
     CHECK(cheetah.robot().body(0)->GetPosition().y == doctest::Approx(0.65f));
@@ -290,8 +291,8 @@ TEST_SUITE("unit") {
       HopperRandParams::Act a;
       a << 0.5f, -1.2f, 0.1f;
       const auto r = env.step(a);
-      const double expected =
-          (static_cast<double>(env.robot().root_x()) - x_before) / 0.016 + 1.0 - 1e-3 * (0.25 + 1.0 + 0.01);
+      const double expected = (static_cast<double>(env.robot().root_x()) - x_before) / 0.016 + 1.0 -
+                              1e-3 * (0.25 + 1.0 + 0.01);
       CHECK(r.reward == doctest::Approx(expected).epsilon(1e-5));
     }
   }
@@ -360,7 +361,8 @@ TEST_SUITE("unit") {
     // cheetah: the grid linspace(1, 3, n) by default
     const HalfCheetahVel grid(TaskFamily{.n_tasks = 40});
     REQUIRE(grid.task_count() == 40);
-    for (int k = 0; k < 40; ++k) CHECK(grid.task_params(k)[0] == static_cast<float>(1.0 + 2.0 * k / 39.0));
+    for (int k = 0; k < 40; ++k)
+      CHECK(grid.task_params(k)[0] == static_cast<float>(1.0 + 2.0 * k / 39.0));
     // randomize: U(1, 3) from numpy's generator, deterministic in the seed
     const HalfCheetahVel r1(TaskFamily{.n_tasks = 30, .randomize = true, .seed = 1337});
     const HalfCheetahVel r2(TaskFamily{.n_tasks = 30, .randomize = true, .seed = 1337});
@@ -380,8 +382,10 @@ TEST_SUITE("unit") {
     const HopperRandParams h1(TaskFamily{.n_tasks = 40, .seed = 1234});
     const HopperRandParams h2(TaskFamily{.n_tasks = 40, .seed = 1234});
     const HopperRandParams h3(TaskFamily{.n_tasks = 40, .seed = 99});
-    const float lo15 = static_cast<float>(std::pow(1.5, -3.0)), hi15 = static_cast<float>(std::pow(1.5, 3.0));
-    const float lo13 = static_cast<float>(std::pow(1.3, -3.0)), hi13 = static_cast<float>(std::pow(1.3, 3.0));
+    const float lo15 = static_cast<float>(std::pow(1.5, -3.0)),
+                hi15 = static_cast<float>(std::pow(1.5, 3.0));
+    const float lo13 = static_cast<float>(std::pow(1.3, -3.0)),
+                hi13 = static_cast<float>(std::pow(1.3, 3.0));
     bool any_differ = false;
     for (int t = 0; t < 40; ++t) {
       const auto p = h1.task_params(t), q = h2.task_params(t), o = h3.task_params(t);
@@ -405,7 +409,8 @@ TEST_SUITE("unit") {
       for (int b = 0; b < kWalker.body_count; ++b) {
         const auto u = static_cast<std::size_t>(b);
         CAPTURE(b);
-        CHECK(walker.robot().body(b)->GetMass() == doctest::Approx(kWalker.bodies[u].mass * s.mass[u]));
+        CHECK(walker.robot().body(b)->GetMass() ==
+              doctest::Approx(kWalker.bodies[u].mass * s.mass[u]));
       }
       CHECK(walker.task_params(t)[0] == s.mass[0]);
     }

@@ -1,10 +1,10 @@
 // The conformance suite every environment passes, run over every registered type.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <tuple>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 #include "envs/registry.hpp"
@@ -12,7 +12,9 @@
 
 namespace {
 
-float draw_uniform(void* state) { return static_cast<csro::Rng*>(state)->uniform(); }
+float draw_uniform(void* state) {
+  return static_cast<csro::Rng*>(state)->uniform();
+}
 
 // FNV-1a over the bytes of observations and rewards of `episodes` random-action episodes.
 template <class E>
@@ -31,7 +33,8 @@ std::uint64_t rollout_hash(E& env, std::uint64_t seed, int episodes, bool* all_f
     mix(obs.data(), sizeof(float) * E::kObsDim);
     for (int t = 0; t < E::kMaxSteps; ++t) {
       typename E::Act a;
-      for (int i = 0; i < E::kActDim; ++i) a[i] = rng.uniform(-1.2f, 1.2f);  // a bit outside the box
+      for (int i = 0; i < E::kActDim; ++i)
+        a[i] = rng.uniform(-1.2f, 1.2f);  // a bit outside the box
       const auto r = env.step(a);
       mix(r.obs.data(), sizeof(float) * E::kObsDim);
       mix(&r.reward, sizeof r.reward);

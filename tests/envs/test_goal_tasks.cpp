@@ -1,8 +1,8 @@
 // The ant-goal and humanoid-dir task tables (environments.md 2.3, 2.4).
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <numbers>
+
+#include <doctest/doctest.h>
 
 #include "envs/common/goal_tasks.hpp"
 #include "envs/common/numpy_random.hpp"
@@ -33,7 +33,8 @@ TEST_SUITE("unit") {
     }
     CHECK(humanoid_directions(TaskFamily{.n_tasks = 5, .randomize = true, .seed = 7}) != d);
     const std::vector<float> grid = humanoid_directions(TaskFamily{.n_tasks = 4});
-    CHECK(grid == std::vector<float>{0.0f, static_cast<float>(std::numbers::pi / 2), static_cast<float>(std::numbers::pi),
+    CHECK(grid == std::vector<float>{0.0f, static_cast<float>(std::numbers::pi / 2),
+                                     static_cast<float>(std::numbers::pi),
                                      static_cast<float>(3 * std::numbers::pi / 2)});
   }
 }

@@ -1,10 +1,6 @@
 // The ODE 3D robots (envs/ode: Ant-Goal, Humanoid-Dir): MuJoCo reference traces (environments.md
 // 4.5-4.6), hinge signs, state round trip, observation layout, rewards, termination, no heap use
 // (ODE's own allocator included) and determinism.
-#include <doctest/doctest.h>
-
-#include <ode/ode.h>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -13,6 +9,9 @@
 #include <cstdlib>
 #include <numbers>
 #include <optional>
+
+#include <doctest/doctest.h>
+#include <ode/ode.h>
 
 #include "engine/core/rng.hpp"
 #include "envs/ode/ant_goal.hpp"
@@ -35,7 +34,9 @@ void* counting_realloc(void* p, dsizeint, dsizeint size) {
   g_ode_allocations.fetch_add(1, std::memory_order_relaxed);
   return std::realloc(p, size);
 }
-void counting_free(void* p, dsizeint) { std::free(p); }
+void counting_free(void* p, dsizeint) {
+  std::free(p);
+}
 
 struct OdeAllocHook {
   OdeAllocHook() {
@@ -50,7 +51,9 @@ struct OdeAllocHook {
   }
 };
 
-float draw_uniform(void* state) { return static_cast<csro::Rng*>(state)->uniform(); }
+float draw_uniform(void* state) {
+  return static_cast<csro::Rng*>(state)->uniform();
+}
 
 struct Hash {
   std::uint64_t h = 0xcbf29ce484222325ull;
@@ -151,7 +154,7 @@ TEST_SUITE("unit") {
     qp[8] = 0.6f;  // ankle_1 in its range [30, 70] deg: the shin tip goes down
     ant.set_state(qp, qv);
     double com[3], I[6], om[3], vc[3];
-    ant.robot().mj_body_kinematics(3, com, I, om, vc);  // leg 1's shin
+    ant.robot().mj_body_kinematics(3, com, I, om, vc);                 // leg 1's shin
     CHECK(std::abs(com[2] - (0.75 - 0.2828 * std::sin(0.6))) < 1e-4);  // the shin's COM is mid-shin
   }
 
@@ -168,7 +171,8 @@ TEST_SUITE("unit") {
     std::array<float, 15> q{};
     std::array<float, 14> v{};
     const AntGoal::Act zero = AntGoal::Act::Zero();
-    const std::array<std::pair<int, float>, 4> ref = {{{1, 0.772f}, {10, 0.582f}, {20, 0.554f}, {100, 0.530f}}};
+    const std::array<std::pair<int, float>, 4> ref = {
+        {{1, 0.772f}, {10, 0.582f}, {20, 0.554f}, {100, 0.530f}}};
     const float tol[4] = {0.006f, 0.02f, 0.045f, 0.07f};
     int t = 0;
     for (std::size_t k = 0; k < ref.size(); ++k) {
@@ -294,8 +298,10 @@ TEST_SUITE("unit") {
       for (float& x : v) x = rng.uniform(-1.0f, 1.0f);
       env.set_state(q, v);
       env.get_state(q2, v2);
-      for (std::size_t i = 0; i < q.size(); ++i) CHECK(q2[i] == doctest::Approx(q[i]).epsilon(1e-5));
-      for (std::size_t i = 0; i < v.size(); ++i) CHECK(v2[i] == doctest::Approx(v[i]).epsilon(1e-5));
+      for (std::size_t i = 0; i < q.size(); ++i)
+        CHECK(q2[i] == doctest::Approx(q[i]).epsilon(1e-5));
+      for (std::size_t i = 0; i < v.size(); ++i)
+        CHECK(v2[i] == doctest::Approx(v[i]).epsilon(1e-5));
     };
     AntGoal ant;
     HumanoidDir humanoid;
@@ -339,9 +345,9 @@ TEST_SUITE("unit") {
       env.get_state(q, v);
       for (int i = 0; i < 22; ++i) CHECK(obs[i] == q[static_cast<std::size_t>(i + 2)]);
       for (int i = 0; i < 23; ++i) CHECK(obs[22 + i] == v[static_cast<std::size_t>(i)]);
-      for (int k = 0; k < 10; ++k) CHECK(obs[45 + k] == 0.0f);   // the world's cinert row
-      for (int k = 0; k < 6; ++k) CHECK(obs[185 + k] == 0.0f);   // and cvel row
-      for (int k = 292; k < 376; ++k) CHECK(obs[k] == 0.0f);     // cfrc_ext (CSRO parity)
+      for (int k = 0; k < 10; ++k) CHECK(obs[45 + k] == 0.0f);  // the world's cinert row
+      for (int k = 0; k < 6; ++k) CHECK(obs[185 + k] == 0.0f);  // and cvel row
+      for (int k = 292; k < 376; ++k) CHECK(obs[k] == 0.0f);    // cfrc_ext (CSRO parity)
       // cinert masses (last of each row) sum to the robot's mass; the m d columns sum to zero
       double m = 0.0, md[3] = {0, 0, 0};
       for (int b = 1; b <= 13; ++b) {

@@ -1,16 +1,15 @@
 // The planar robots on ODE (envs/ode/planar_robot, envs/ode/planar_envs): MuJoCo reference traces
 // (environments.md 4.5-4.6), hinge signs, state round trip, observation layout, task tables
 // shared with Box2D, determinism and no heap use (operator new and ODE's own allocator).
-#include <doctest/doctest.h>
-
-#include <ode/ode.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <type_traits>
+
+#include <doctest/doctest.h>
+#include <ode/ode.h>
 
 #include "engine/core/rng.hpp"
 #include "envs/box2d/half_cheetah_vel.hpp"
@@ -25,7 +24,9 @@ using namespace csro::envs;
 using ode::PlanarRobot;
 using ode::RobotOptions;
 
-float draw_uniform(void* state) { return static_cast<csro::Rng*>(state)->uniform(); }
+float draw_uniform(void* state) {
+  return static_cast<csro::Rng*>(state)->uniform();
+}
 
 template <class E>
 typename E::Act random_action(csro::Rng& rng) {
@@ -97,7 +98,9 @@ void* counted_realloc(void* p, dsizeint, dsizeint size) {
   g_ode_allocations.fetch_add(1, std::memory_order_relaxed);
   return std::realloc(p, size);
 }
-void plain_free(void* p, dsizeint) { std::free(p); }
+void plain_free(void* p, dsizeint) {
+  std::free(p);
+}
 
 }  // namespace
 
@@ -128,7 +131,7 @@ TEST_SUITE("unit") {
         CHECK(qpos[1] < -0.1324f + 0.03f);
         CHECK(std::abs(qpos[2] - 0.0521f) < 0.03f);
       }
-      CHECK(std::abs(qpos[0]) < 0.03f);   // MuJoCo drifts -0.0123
+      CHECK(std::abs(qpos[0]) < 0.03f);      // MuJoCo drifts -0.0123
       CHECK(robot.max_joint_gap() < 1e-3f);  // the hinges hold
     }
   }
@@ -198,9 +201,19 @@ TEST_SUITE("unit") {
         {&kCheetah, 0, 0.5f, {0.1261f, 0.2675f, 0.2694f, 0.2553f}, {}, 0.25f},
         {&kCheetah, 3, -0.5f, {-0.1573f, -0.3519f, -0.3707f, -0.3344f}, {}, 0.25f},
         {&kHopper, 0, -0.5f, {-0.0020f, -0.0072f, -0.0430f, -0.1677f}, {}, 0.25f},
-        {&kHopper, 2, 0.5f, {0.0110f, 0.0438f, 0.2697f, 0.8583f}, {false, false, false, true}, 0.5f},
+        {&kHopper,
+         2,
+         0.5f,
+         {0.0110f, 0.0438f, 0.2697f, 0.8583f},
+         {false, false, false, true},
+         0.5f},
         {&kWalker, 0, -0.5f, {-0.0029f, -0.0075f, -0.0359f, -0.1288f}, {}, 0.25f},
-        {&kWalker, 2, 0.5f, {0.0955f, 0.3704f, 1.0189f, 0.8156f}, {false, false, true, true}, 0.25f},
+        {&kWalker,
+         2,
+         0.5f,
+         {0.0955f, 0.3704f, 1.0189f, 0.8156f},
+         {false, false, true, true},
+         0.25f},
     };
     for (const Row& r : rows) {
       CAPTURE(r.model->name);
@@ -299,12 +312,15 @@ TEST_SUITE("unit") {
     for (int i = 0; i < 5; ++i) CHECK(hobs[i] == hq[static_cast<std::size_t>(i + 1)]);
     for (int i = 0; i < 6; ++i) CHECK(hobs[5 + i] == clipped[i]);
     static_assert(ode::HopperRandParams::kObsDim == box2d::HopperRandParams::kObsDim);
-    static_assert(ode::WalkerRandParams::kTaskParamDim == 28 && ode::HopperRandParams::kTaskParamDim == 16);
-    static_assert(ode::HalfCheetahVel::kBackend == "ode" && box2d::HalfCheetahVel::kBackend == "box2d");
+    static_assert(ode::WalkerRandParams::kTaskParamDim == 28 &&
+                  ode::HopperRandParams::kTaskParamDim == 16);
+    static_assert(ode::HalfCheetahVel::kBackend == "ode" &&
+                  box2d::HalfCheetahVel::kBackend == "box2d");
   }
 
   TEST_CASE("ode planar task tables equal the Box2D ones") {
-    const TaskFamily families[] = {TaskFamily{}, TaskFamily{.n_tasks = 30, .randomize = true, .seed = 1337},
+    const TaskFamily families[] = {TaskFamily{},
+                                   TaskFamily{.n_tasks = 30, .randomize = true, .seed = 1337},
                                    TaskFamily{.n_tasks = 7, .seed = 99}};
     for (const TaskFamily& f : families) {
       CAPTURE(f.n_tasks);
@@ -337,7 +353,8 @@ TEST_SUITE("unit") {
       a << 1.5f, -0.3f, 0.2f, -2.0f, 0.7f, 0.0f;
       const auto r = env.step(a);
       const double v = (static_cast<double>(env.robot().root_x()) - x_before) / 0.05;
-      const double expected = -std::abs(v - env.target_velocity()) - 0.05 * (1.0 + 0.09 + 0.04 + 1.0 + 0.49);
+      const double expected =
+          -std::abs(v - env.target_velocity()) - 0.05 * (1.0 + 0.09 + 0.04 + 1.0 + 0.49);
       CHECK(r.reward == doctest::Approx(expected).epsilon(1e-5));
       CHECK_FALSE(r.terminated);
     }
@@ -352,7 +369,8 @@ TEST_SUITE("unit") {
       for (int t = 0; t < 12; ++t) env.robot().step(ctrl);
       const int n = env.robot().touching_contacts();
       CHECK(n >= 1);
-      for (int k = 0; k < n; ++k) CHECK(env.robot().contact_friction(k) == doctest::Approx(std::max(2.0f, floor_scale)));
+      for (int k = 0; k < n; ++k)
+        CHECK(env.robot().contact_friction(k) == doctest::Approx(std::max(2.0f, floor_scale)));
     }
   }
 

@@ -1,8 +1,8 @@
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <numbers>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "envs/point_robot/point_robot.hpp"
 #include "envs/registry.hpp"
@@ -10,7 +10,9 @@
 using csro::envs::PointRobot;
 
 namespace {
-float no_noise(void*) { return 0.5f; }
+float no_noise(void*) {
+  return 0.5f;
+}
 constexpr csro::envs::UniformSource kNoNoise{nullptr, no_noise};
 }  // namespace
 
@@ -84,13 +86,15 @@ TEST_SUITE("unit") {
     CHECK(info->max_steps == 20);
     CHECK(csro::envs::find_env("point-robot") == nullptr);
     int obs_dim = 0;
-    CHECK(csro::envs::visit("point_robot", "none", [&]<class E>(std::type_identity<E>) { obs_dim = E::kObsDim; }));
+    CHECK(csro::envs::visit("point_robot", "none",
+                            [&]<class E>(std::type_identity<E>) { obs_dim = E::kObsDim; }));
     CHECK(obs_dim == 2);
     CHECK_FALSE(csro::envs::visit("nope", "none", [&]<class E>(std::type_identity<E>) {}));
     CHECK(csro::envs::known_env_names().find("point_robot") != std::string::npos);
     // one name, several backends: the backend picks the type, an unbuilt pair is refused
     std::string_view backend;
-    CHECK(csro::envs::visit("cheetah_vel", "box2d", [&]<class E>(std::type_identity<E>) { backend = E::kBackend; }));
+    CHECK(csro::envs::visit("cheetah_vel", "box2d",
+                            [&]<class E>(std::type_identity<E>) { backend = E::kBackend; }));
     CHECK(backend == "box2d");
     CHECK_FALSE(csro::envs::visit("point_robot", "box2d", [&]<class E>(std::type_identity<E>) {}));
     CHECK(csro::envs::find_env("cheetah_vel", "none") == nullptr);

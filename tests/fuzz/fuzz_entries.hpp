@@ -143,8 +143,10 @@ inline void dataset_input(Bytes in) {
   }();
   if (!reseal || in.size() <= 512) return;
   std::vector<std::uint8_t> sealed(in.begin(), in.end());
-  const std::string sha = sha256_hex(std::as_bytes(std::span(sealed.data() + 512, sealed.size() - 512)));
-  std::string seal = "csro dataset seal 1\nsha256 " + sha + "\nbytes " + std::to_string(sealed.size()) + "\n";
+  const std::string sha =
+      sha256_hex(std::as_bytes(std::span(sealed.data() + 512, sealed.size() - 512)));
+  std::string seal =
+      "csro dataset seal 1\nsha256 " + sha + "\nbytes " + std::to_string(sealed.size()) + "\n";
   seal.resize(512, '\0');
   std::memcpy(sealed.data(), seal.data(), 512);
   dataset_file(sealed);

@@ -6,11 +6,6 @@
 // own dispatch picks the variant; CSRO_GOLDEN_RUNS=a,b limits it to some runs (emulation is slow).
 // CSRO_GOLDEN_UPDATE=1 rewrites the record from the ref variant (tests/golden/README.md says when
 // that is right).
-#include <doctest/doctest.h>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -20,6 +15,10 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/data/hash.hpp"
@@ -132,8 +131,8 @@ Hashes read_record() {
     ls >> sha >> run;
     std::string file;
     std::getline(ls >> std::ws, file);
-    REQUIRE_MESSAGE((sha.size() == 64 && !run.empty() && !file.empty()),
-                    kRecord.string(), ": malformed line '", line, "'");
+    REQUIRE_MESSAGE((sha.size() == 64 && !run.empty() && !file.empty()), kRecord.string(),
+                    ": malformed line '", line, "'");
     h[{run, file}] = sha;
   }
   return h;
@@ -159,8 +158,8 @@ void check_against_record(const Hashes& actual, const Hashes& record,
     CHECK_MESSAGE(got == sha, where, ": ", key.first, " ", key.second, " is ", got, ", recorded ",
                   sha);
   }
-  CHECK_MESSAGE(actual.size() == expected, where, ": ", actual.size(), " files hashed, the record has ",
-                expected, " for these runs");
+  CHECK_MESSAGE(actual.size() == expected, where, ": ", actual.size(),
+                " files hashed, the record has ", expected, " for these runs");
 }
 
 }  // namespace
@@ -170,7 +169,8 @@ TEST_SUITE("golden") {
     const std::string launcher = env_or_empty("CSRO_GOLDEN_LAUNCHER");
     if (env_or_empty("CSRO_GOLDEN_UPDATE") == "1") {
       REQUIRE_MESSAGE(launcher.empty(), "CSRO_GOLDEN_UPDATE records from the native ref variant");
-      REQUIRE_MESSAGE(env_or_empty("CSRO_GOLDEN_RUNS").empty(), "CSRO_GOLDEN_UPDATE records every run");
+      REQUIRE_MESSAGE(env_or_empty("CSRO_GOLDEN_RUNS").empty(),
+                      "CSRO_GOLDEN_UPDATE records every run");
       write_record(run_all(kRuns, "", "ref"));
       MESSAGE("rewrote ", kRecord.string());
     }

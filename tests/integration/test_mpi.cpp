@@ -1,25 +1,23 @@
 // Collection and sweeps over MPI ranks (mpirun, Open MPI) give the bytes of one process, and a
 // sweep whose rank is killed resumes with another rank count to those bytes. Label "mpi"; each
 // case passes with a message in a build without MPI (CSRO_MPIEXEC is then "").
-#include <doctest/doctest.h>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <signal.h>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 #include <utility>
 #include <vector>
 
+#include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_run.hpp"
@@ -37,22 +35,38 @@ const std::string kMpiexec = CSRO_MPIEXEC;
 const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
 
 // The golden point-robot run's sizes with 6 tasks (4 train, 2 test): a run lasts about a second.
-const std::vector<std::string> kTiny = {
-    "env.n_tasks=6", "env.n_train_tasks=4", "env.n_eval_tasks=2", "collect.hidden_size=256",
-    "collect.batch_size=4", "collect.total_steps=110", "collect.seed_steps=100", "collect.eval_every=100",
-    "collect.det_eval_episodes=1", "collect.sample_eval_episodes=1", "data.n_trj=1",
-    "data.train_epoch=[100, 110, 100]", "data.eval_epoch=[100, 110, 100]", "algo.meta_batch=2",
-    "algo.embedding_batch_size=8", "algo.batch_size=4", "algo.num_iterations=3",
-    "algo.num_train_steps_per_itr=1", "algo.num_steps_per_eval=40", "algo.num_evals=1",
-    "util.checkpoint_every=1"};
+const std::vector<std::string> kTiny = {"env.n_tasks=6",
+                                        "env.n_train_tasks=4",
+                                        "env.n_eval_tasks=2",
+                                        "collect.hidden_size=256",
+                                        "collect.batch_size=4",
+                                        "collect.total_steps=110",
+                                        "collect.seed_steps=100",
+                                        "collect.eval_every=100",
+                                        "collect.det_eval_episodes=1",
+                                        "collect.sample_eval_episodes=1",
+                                        "data.n_trj=1",
+                                        "data.train_epoch=[100, 110, 100]",
+                                        "data.eval_epoch=[100, 110, 100]",
+                                        "algo.meta_batch=2",
+                                        "algo.embedding_batch_size=8",
+                                        "algo.batch_size=4",
+                                        "algo.num_iterations=3",
+                                        "algo.num_train_steps_per_itr=1",
+                                        "algo.num_steps_per_eval=40",
+                                        "algo.num_evals=1",
+                                        "util.checkpoint_every=1"};
 
-// `csro <what> CONFIG --out DIR --threads 1 <tiny sets> <extra>`, under mpirun -np `ranks` (0: none)
-std::string command(int ranks, const std::string& what, const fs::path& out, const std::string& extra = "") {
+// `csro <what> CONFIG --out DIR --threads 1 <tiny sets> <extra>`, under mpirun -np `ranks` (0:
+// none)
+std::string command(int ranks, const std::string& what, const fs::path& out,
+                    const std::string& extra = "") {
   std::string cmd;
   if (ranks > 0)
-    cmd = kMpiexec + " --oversubscribe --allow-run-as-root --bind-to none -np " + std::to_string(ranks) + " ";
-  cmd += csro::test::kCsroBinary + " " + what + " " + quote(kConfig) + " --out " + quote(out.string()) +
-         " --threads 1";
+    cmd = kMpiexec + " --oversubscribe --allow-run-as-root --bind-to none -np " +
+          std::to_string(ranks) + " ";
+  cmd += csro::test::kCsroBinary + " " + what + " " + quote(kConfig) + " --out " +
+         quote(out.string()) + " --threads 1";
   for (const std::string& s : kTiny) cmd += " --set " + quote(s);
   return cmd + (extra.empty() ? "" : " " + extra);
 }
@@ -148,9 +162,12 @@ TEST_SUITE("mpi") {
       CHECK(bytes_of(dir) == expected);
       // one summary line, from rank 0
       CHECK(o.output.find("collect: 6 tasks collected") != std::string::npos);
-      CHECK(o.output.find("collect: 6 tasks collected") == o.output.rfind("collect: 6 tasks collected"));
-      if (ranks > 1) check_assignment(dir / "mpi_assignment.csv", 6);
-      else CHECK_FALSE(fs::exists(dir / "mpi_assignment.csv"));
+      CHECK(o.output.find("collect: 6 tasks collected") ==
+            o.output.rfind("collect: 6 tasks collected"));
+      if (ranks > 1)
+        check_assignment(dir / "mpi_assignment.csv", 6);
+      else
+        CHECK_FALSE(fs::exists(dir / "mpi_assignment.csv"));
     }
 
     // a whole run: the collection spread over 2 ranks, rank 0 trains
@@ -180,7 +197,8 @@ TEST_SUITE("mpi") {
       INFO(o.output);
       REQUIRE(o.exit_code == 0);
       CHECK(bytes_of(dir) == expected);
-      CHECK(o.output.find("final test return over 2 seeds") != std::string::npos);  // rank 0's table
+      CHECK(o.output.find("final test return over 2 seeds") !=
+            std::string::npos);  // rank 0's table
       CHECK(o.output.find("final test return") == o.output.rfind("final test return"));
       if (ranks > 1) check_assignment(dir / "mpi_assignment.csv", 4);
     }
@@ -193,8 +211,10 @@ TEST_SUITE("mpi") {
     CHECK(bad.output.find("error:") == bad.output.rfind("error:"));
   }
 
-  TEST_CASE("mpi sweep: a rank killed mid-sweep loses nothing finished - 3 ranks resume to the bytes of one process" *
-            doctest::test_suite("slow")) {
+  TEST_CASE(
+      "mpi sweep: a rank killed mid-sweep loses nothing finished - 3 ranks resume to the bytes of "
+      "one process" *
+      doctest::test_suite("slow")) {
     if (skip_without_mpi()) return;
     // longer runs (2 s each) than the cases above, so that one is surely in flight when killed
     const std::string grid = "--seeds 0-2 --algos csro,focal --set algo.num_iterations=30";
@@ -222,8 +242,8 @@ TEST_SUITE("mpi") {
           continue;
         }
         long pid = 0;
-        if (std::sscanf(read_file(e.path() / "csro.lock").c_str(), "pid %ld:", &pid) == 1 && pid != 0 &&
-            ::kill(static_cast<pid_t>(pid), 0) == 0)
+        if (std::sscanf(read_file(e.path() / "csro.lock").c_str(), "pid %ld:", &pid) == 1 &&
+            pid != 0 && ::kill(static_cast<pid_t>(pid), 0) == 0)
           holders.emplace_back(static_cast<pid_t>(pid), e.path());
       }
       if (finished > 0 && !holders.empty()) {
@@ -257,7 +277,8 @@ TEST_SUITE("integration") {
       return;
     }
     // what mpirun puts in every rank's environment
-    const Outcome o = run("OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 " + csro::test::kCsroBinary + " kernels");
+    const Outcome o = run("OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 " +
+                          csro::test::kCsroBinary + " kernels");
     CHECK(o.exit_code == 2);
     CHECK(o.output.find("built without MPI") != std::string::npos);
     CHECK(run(csro::test::kCsroBinary + " kernels").exit_code == 0);

@@ -1,22 +1,21 @@
 // End to end through the csro binary on a tiny point-robot config: the pipeline runs, is
 // deterministic (same seed twice, 1 vs 2 threads), resumes to the same bytes after a kill, and
 // refuses bad inputs with one clear error.
-#include <doctest/doctest.h>
-
-#include <fmt/format.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <signal.h>
 #include <string>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include "engine/data/hash.hpp"
 #include "tests/support/cli_run.hpp"
@@ -30,15 +29,27 @@ const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot
 
 // A few hundred steps of everything: 12 tasks (9 train, test tasks 2 6 10), SAC agents of 300
 // steps, 3 meta-training iterations of 4 steps.
-const std::vector<std::string> kTiny = {
-    "env.n_tasks=12", "env.n_train_tasks=9", "env.n_eval_tasks=3",
-    "collect.hidden_size=256", "collect.batch_size=32", "collect.total_steps=300",
-    "collect.seed_steps=100", "collect.eval_every=100", "collect.det_eval_episodes=1",
-    "collect.sample_eval_episodes=2", "data.train_epoch=[100, 300, 100]",
-    "data.eval_epoch=[100, 300, 100]", "data.n_trj=2", "algo.meta_batch=4",
-    "algo.embedding_batch_size=32", "algo.batch_size=16", "algo.num_iterations=3",
-    "algo.num_train_steps_per_itr=4", "algo.num_steps_per_eval=40", "algo.num_evals=1",
-    "util.checkpoint_every=1"};
+const std::vector<std::string> kTiny = {"env.n_tasks=12",
+                                        "env.n_train_tasks=9",
+                                        "env.n_eval_tasks=3",
+                                        "collect.hidden_size=256",
+                                        "collect.batch_size=32",
+                                        "collect.total_steps=300",
+                                        "collect.seed_steps=100",
+                                        "collect.eval_every=100",
+                                        "collect.det_eval_episodes=1",
+                                        "collect.sample_eval_episodes=2",
+                                        "data.train_epoch=[100, 300, 100]",
+                                        "data.eval_epoch=[100, 300, 100]",
+                                        "data.n_trj=2",
+                                        "algo.meta_batch=4",
+                                        "algo.embedding_batch_size=32",
+                                        "algo.batch_size=16",
+                                        "algo.num_iterations=3",
+                                        "algo.num_train_steps_per_itr=4",
+                                        "algo.num_steps_per_eval=40",
+                                        "algo.num_evals=1",
+                                        "util.checkpoint_every=1"};
 
 using csro::test::fingerprint;
 using csro::test::Outcome;
@@ -189,7 +200,8 @@ TEST_SUITE("integration") {
       CHECK(o.output.find("finished before") == std::string::npos);
     }
     SUBCASE("a damaged results.json: nested 200000 deep, or a number out of range") {
-      for (const std::string& bad : {std::string(200000, '['), std::string("{\"np_online\": 1e999}")}) {
+      for (const std::string& bad :
+           {std::string(200000, '['), std::string("{\"np_online\": 1e999}")}) {
         const fs::path d = scratch("damaged-results");
         fs::copy(good, d, fs::copy_options::recursive);
         { std::ofstream(d / "results.json") << bad; }
@@ -209,7 +221,8 @@ TEST_SUITE("integration") {
         const fs::path d = scratch("rejected");
         const Outcome o = run(command(d, 2, {"--set", bad}));
         CHECK(o.exit_code == 2);
-        CHECK(o.output.find(std::string(bad).substr(0, std::string(bad).find('='))) != std::string::npos);
+        CHECK(o.output.find(std::string(bad).substr(0, std::string(bad).find('='))) !=
+              std::string::npos);
         CHECK_FALSE(fs::exists(d));  // not even config.toml
       }
     }
@@ -224,19 +237,21 @@ TEST_SUITE("integration") {
 }
 
 TEST_SUITE("integration") {
-  TEST_CASE("point robot sweep: shared collection - each run equals the same run alone - resumable" *
-            doctest::test_suite("slow")) {
+  TEST_CASE(
+      "point robot sweep: shared collection - each run equals the same run alone - resumable" *
+      doctest::test_suite("slow")) {
     const fs::path root = scratch("sweep"), alone = scratch("sweep-alone");
-    std::string cmd = kBinary + " sweep " + quote(kConfig) + " --seeds 0-1 --algos csro,offpearl --jobs 2" +
-                      " --threads 2 --out " + quote(root.string());
+    std::string cmd = kBinary + " sweep " + quote(kConfig) +
+                      " --seeds 0-1 --algos csro,offpearl --jobs 2" + " --threads 2 --out " +
+                      quote(root.string());
     for (const auto& s : kTiny) cmd += " --set " + quote(s);
     const Outcome sw = run(cmd);
     INFO(sw.output);
     REQUIRE(sw.exit_code == 0);
     CHECK(fs::exists(root / "sweep.csv"));
     CHECK(fs::exists(root / "collect" / "datasets" / "task_00.h5"));
-    for (const char* pair : {"point_robot-csro-seed0", "point_robot-csro-seed1", "point_robot-offpearl-seed0",
-                             "point_robot-offpearl-seed1"}) {
+    for (const char* pair : {"point_robot-csro-seed0", "point_robot-csro-seed1",
+                             "point_robot-offpearl-seed0", "point_robot-offpearl-seed1"}) {
       CAPTURE(pair);
       CHECK(fs::exists(root / pair / "results.json"));
       CHECK_FALSE(fs::exists(root / pair / "datasets"));  // the runs read the shared collection
@@ -251,7 +266,8 @@ TEST_SUITE("integration") {
     CHECK(in_sweep.size() > 3);
     for (const auto& [rel, digest] : in_sweep) {
       CAPTURE(rel);
-      const auto it = std::find_if(by_itself.begin(), by_itself.end(), [&](const auto& p) { return p.first == rel; });
+      const auto it = std::find_if(by_itself.begin(), by_itself.end(),
+                                   [&](const auto& p) { return p.first == rel; });
       REQUIRE(it != by_itself.end());
       CHECK(it->second == digest);
     }

@@ -1,21 +1,19 @@
 // A run directory under hostile conditions, through the csro binary: another process holding it,
 // two runs started on it at once, a read-only mount, a full disk, a finished run's files swapped.
 // The config is the smallest whole pipeline there is (tests/golden/point_robot_sac.toml, < 1 s).
-#include <doctest/doctest.h>
-
-#include <signal.h>
-#include <sys/mount.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <signal.h>
 #include <string>
+#include <sys/mount.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
+#include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
 #include "engine/core/dir_lock.hpp"
@@ -34,10 +32,13 @@ const std::string kBinary = csro::test::kCsroBinary;
 const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/tests/golden/point_robot_sac.toml";
 
 std::string run_cmd(const fs::path& out, const std::string& extra = "") {
-  return kBinary + " run " + quote(kConfig) + " --out " + quote(out.string()) + " --threads 1 " + extra;
+  return kBinary + " run " + quote(kConfig) + " --out " + quote(out.string()) + " --threads 1 " +
+         extra;
 }
 
-bool has(const Outcome& o, const std::string& part) { return o.output.find(part) != std::string::npos; }
+bool has(const Outcome& o, const std::string& part) {
+  return o.output.find(part) != std::string::npos;
+}
 
 std::vector<std::string> entries(const fs::path& dir) {
   std::vector<std::string> out;
@@ -50,7 +51,8 @@ std::vector<std::string> entries(const fs::path& dir) {
 // root, which CI has: `ok()` is false elsewhere and the caller skips with a message
 class Mount {
  public:
-  Mount(const fs::path& at, const char* type, const char* source, unsigned long flags, const char* options)
+  Mount(const fs::path& at, const char* type, const char* source, unsigned long flags,
+        const char* options)
       : at_(at) {
     fs::create_directories(at);
     ok_ = ::mount(source, at.c_str(), type, flags, options) == 0;
@@ -71,7 +73,9 @@ class Mount {
 }  // namespace
 
 TEST_SUITE("integration") {
-  TEST_CASE("run directory: a held directory is refused by run, collect, sweep and report, naming the holder") {
+  TEST_CASE(
+      "run directory: a held directory is refused by run, collect, sweep and report, naming the "
+      "holder") {
     const fs::path finished = scratch("lock-finished");
     REQUIRE(run(run_cmd(finished)).exit_code == 0);
 
@@ -80,7 +84,8 @@ TEST_SUITE("integration") {
     const std::string holder = "in use by pid " + std::to_string(::getpid()) + ": the test";
     for (const std::string& cmd :
          {run_cmd(d), kBinary + " collect " + quote(kConfig) + " --out " + quote(d.string()),
-          kBinary + " sweep " + quote(kConfig) + " --seeds 0 --algos csro --out " + quote(d.string()),
+          kBinary + " sweep " + quote(kConfig) + " --seeds 0 --algos csro --out " +
+              quote(d.string()),
           kBinary + " report " + quote(finished.string()) + " --out " + quote(d.string())}) {
       CAPTURE(cmd);
       const Outcome o = run(cmd);
@@ -88,11 +93,13 @@ TEST_SUITE("integration") {
       CHECK(o.exit_code == 1);
       CHECK(has(o, d.string()));
       CHECK(has(o, holder));
-      CHECK(entries(d) == std::vector<std::string>{csro::DirLock::kFileName});  // nothing else written
+      CHECK(entries(d) ==
+            std::vector<std::string>{csro::DirLock::kFileName});  // nothing else written
     }
   }
 
-  TEST_CASE("run directory: a second csro run while the first runs exits 1 naming the first's pid") {
+  TEST_CASE(
+      "run directory: a second csro run while the first runs exits 1 naming the first's pid") {
     const fs::path d = scratch("second-run");
     // about 5 s of training, so the first is still running when the second starts
     const std::string first = run_cmd(d, "--set algo.num_iterations=60");
@@ -103,7 +110,8 @@ TEST_SUITE("integration") {
     ::pclose(p);
     const std::string mark = "pid " + std::to_string(pid) + ":";
     std::string lock_text;
-    for (int i = 0; i < 3000 && lock_text.find(mark) == std::string::npos; ++i) {  // up to 30 s on a loaded machine
+    for (int i = 0; i < 3000 && lock_text.find(mark) == std::string::npos;
+         ++i) {  // up to 30 s on a loaded machine
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       std::ifstream in(d / csro::DirLock::kFileName);
       lock_text.assign(std::istreambuf_iterator<char>(in), {});
@@ -132,9 +140,10 @@ TEST_SUITE("integration") {
         CAPTURE(trial);
         const fs::path d = scratch("race");
         const fs::path log_a = d.string() + ".a", log_b = d.string() + ".b";
-        const std::string both = "( " + run_cmd(d, wait) + " >" + quote(log_a.string()) + " 2>&1; echo $? >>" +
-                                 quote(log_a.string()) + " ) & ( " + run_cmd(d, wait) + " >" +
-                                 quote(log_b.string()) + " 2>&1; echo $? >>" + quote(log_b.string()) + " ); wait";
+        const std::string both = "( " + run_cmd(d, wait) + " >" + quote(log_a.string()) +
+                                 " 2>&1; echo $? >>" + quote(log_a.string()) + " ) & ( " +
+                                 run_cmd(d, wait) + " >" + quote(log_b.string()) +
+                                 " 2>&1; echo $? >>" + quote(log_b.string()) + " ); wait";
         REQUIRE(run(both).exit_code == 0);
         int refused = 0, ran = 0;
         for (const fs::path& log : {log_a, log_b}) {
@@ -142,7 +151,8 @@ TEST_SUITE("integration") {
           const std::string text(std::istreambuf_iterator<char>(in), {});
           CAPTURE(text);
           const bool ok = text.size() >= 2 && text.substr(text.size() - 2) == "0\n";
-          const bool busy = text.find("in use by pid") != std::string::npos && text.substr(text.size() - 2) == "1\n";
+          const bool busy = text.find("in use by pid") != std::string::npos &&
+                            text.substr(text.size() - 2) == "1\n";
           CHECK((ok || busy));
           refused += busy;
           ran += ok;
@@ -154,7 +164,8 @@ TEST_SUITE("integration") {
     }
   }
 
-  TEST_CASE("run directory: a finished run re-run on a read-only mount reports it and writes nothing") {
+  TEST_CASE(
+      "run directory: a finished run re-run on a read-only mount reports it and writes nothing") {
     const fs::path src = scratch("ro-src"), at = scratch("ro-mount");
     REQUIRE(run(run_cmd(src)).exit_code == 0);
     Mount bind(at, nullptr, src.c_str(), MS_BIND, nullptr);
@@ -168,7 +179,8 @@ TEST_SUITE("integration") {
     CHECK(has(o, "finished before; nothing to do"));
   }
 
-  TEST_CASE("run directory: csro report onto a full disk fails naming the file and leaves nothing") {
+  TEST_CASE(
+      "run directory: csro report onto a full disk fails naming the file and leaves nothing") {
     const fs::path finished = scratch("full-finished"), at = scratch("full-mount");
     REQUIRE(run(run_cmd(finished)).exit_code == 0);
     Mount tmpfs(at, "tmpfs", "tmpfs", 0, "size=48k");
@@ -176,14 +188,16 @@ TEST_SUITE("integration") {
       MESSAGE("cannot mount a small tmpfs here (needs root): skipped");
       return;
     }
-    const Outcome o = run(kBinary + " report " + quote(finished.string()) + " --out " + quote((at / "rep").string()));
+    const Outcome o = run(kBinary + " report " + quote(finished.string()) + " --out " +
+                          quote((at / "rep").string()));
     CAPTURE(o.output);
     CHECK(o.exit_code == 1);
     CHECK(has(o, (at / "rep").string()));
     CHECK(entries(at).empty());  // not even the directory it would have made
     // with room, the same report is written whole
     const fs::path roomy = scratch("full-roomy");
-    CHECK(run(kBinary + " report " + quote(finished.string()) + " --out " + quote(roomy.string())).exit_code == 0);
+    CHECK(run(kBinary + " report " + quote(finished.string()) + " --out " + quote(roomy.string()))
+              .exit_code == 0);
     CHECK(fs::exists(roomy / "report.md"));
   }
 
@@ -191,7 +205,9 @@ TEST_SUITE("integration") {
     const fs::path d = scratch("swapped");
     REQUIRE(run(run_cmd(d)).exit_code == 0);
     const fs::path rep = scratch("swapped-report");
-    REQUIRE(run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string())).exit_code == 0);
+    REQUIRE(
+        run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string())).exit_code ==
+        0);
     for (const char* name : {"progress.csv", "eval.jsonl"}) {
       CAPTURE(name);
       const fs::path f = d / name;
@@ -199,8 +215,11 @@ TEST_SUITE("integration") {
         std::ifstream in(f);
         return std::string(std::istreambuf_iterator<char>(in), {});
       }();
-      { std::ofstream(f, std::ios::app) << before.substr(before.rfind('\n', before.size() - 2) + 1); }  // a row twice
-      const Outcome o = run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string()));
+      {
+        std::ofstream(f, std::ios::app) << before.substr(before.rfind('\n', before.size() - 2) + 1);
+      }  // a row twice
+      const Outcome o =
+          run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string()));
       CAPTURE(o.output);
       CHECK(o.exit_code == 2);
       CHECK(has(o, f.string()));
@@ -217,7 +236,8 @@ TEST_SUITE("integration") {
     j.erase("files");
     { std::ofstream(d / "results.json") << j.dump(2); }
     fs::remove(d / "trajectories.jsonl");
-    const Outcome o = run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string()));
+    const Outcome o =
+        run(kBinary + " report " + quote(d.string()) + " --out " + quote(rep.string()));
     CAPTURE(o.output);
     CHECK(o.exit_code == 0);
     CHECK(has(o, "csro: note: no point-robot context figure"));

@@ -225,9 +225,9 @@ TEST_SUITE("property") {
     for (int m : ms)
       for (int n : ns) {
         const int k = rep % 4 == 0 ? 300 : 1 + static_cast<int>(rng.below(40));
-        check_gemm_case(GemmCase(rng, m, n, k, kActs[rep % 3], kInits[(rep / 3) % 3],
-                                 kForms[(rep / 9) % 2]),
-                        simd);
+        check_gemm_case(
+            GemmCase(rng, m, n, k, kActs[rep % 3], kInits[(rep / 3) % 3], kForms[(rep / 9) % 2]),
+            simd);
         ++rep;
       }
   }

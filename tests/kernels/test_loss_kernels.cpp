@@ -2,13 +2,13 @@
 // gradients by central differences of those formulas, CLUB against the explicit n^2 pairs.
 // Bitwise agreement between variants is in test_math_kernels.cpp; here every variant is checked
 // against the same truth so a shared mistake cannot hide.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 #include "kernels/kernels.hpp"
@@ -43,7 +43,9 @@ Vec uniform_vec(csro::Rng& rng, std::size_t n, float lo, float hi) {
   return x;
 }
 
-DVec to_double(const Vec& v) { return DVec(v.begin(), v.end()); }
+DVec to_double(const Vec& v) {
+  return DVec(v.begin(), v.end());
+}
 
 // central differences of f at x (in place, restored), step h * max(1, |x_i|)
 template <class F>
@@ -91,7 +93,8 @@ double tanh_gaussian_loss(int rows, int dim, const DVec& mean, const DVec& log_s
       const std::size_t i = static_cast<std::size_t>(r) * dim + d;
       const double u = mean[i] + std::exp(log_std[i]) * eps[i];
       const double a = std::tanh(u);
-      lp += -0.5 * eps[i] * eps[i] - log_std[i] - 0.5 * std::log(2 * kPi) - std::log(1 - a * a + 1e-6);
+      lp += -0.5 * eps[i] * eps[i] - log_std[i] - 0.5 * std::log(2 * kPi) -
+            std::log(1 - a * a + 1e-6);
       loss += ga[i] * a;
     }
     if (logp) (*logp)[r] = lp;
@@ -122,7 +125,8 @@ double focal_truth(int t, int dim, const DVec& z, const std::vector<std::int32_t
   for (int p = 0; p < t; ++p)
     for (int q = p + 1; q < t; ++q) {
       double m = 0;
-      for (int d = 0; d < dim; ++d) m += (z[p * dim + d] - z[q * dim + d]) * (z[p * dim + d] - z[q * dim + d]);
+      for (int d = 0; d < dim; ++d)
+        m += (z[p * dim + d] - z[q * dim + d]) * (z[p * dim + d] - z[q * dim + d]);
       m /= dim;
       if (ids[p] == ids[q])
         pos += std::sqrt(m + 1e-3), ++n_pos;
@@ -135,7 +139,8 @@ double focal_truth(int t, int dim, const DVec& z, const std::vector<std::int32_t
 }  // namespace
 
 TEST_SUITE("unit") {
-  TEST_CASE("tanh_gaussian forward matches the rlkit formula and backward matches finite differences") {
+  TEST_CASE(
+      "tanh_gaussian forward matches the rlkit formula and backward matches finite differences") {
     const std::uint64_t seed = test_seed();
     CAPTURE(seed);
     const int rows = 6, dim = 5;
@@ -148,7 +153,8 @@ TEST_SUITE("unit") {
       for (float& v : eps) v = rng.normal();
       const Vec ga = uniform_vec(rng, n, -1.0f, 1.0f), gl = uniform_vec(rng, rows, -1.0f, 1.0f);
       Vec u(n), a(n), lp(rows);
-      t->tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(), u.data(), a.data(), lp.data());
+      t->tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(), u.data(),
+                               a.data(), lp.data());
 
       DVec dm = to_double(mean), ds = to_double(log_std);
       const DVec de = to_double(eps), dga = to_double(ga), dgl = to_double(gl);
@@ -161,8 +167,8 @@ TEST_SUITE("unit") {
       }
 
       Vec gmean(n), glog_std(n);
-      t->tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a.data(), ga.data(), gl.data(),
-                                gmean.data(), glog_std.data());
+      t->tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a.data(), ga.data(),
+                                gl.data(), gmean.data(), glog_std.data());
       auto loss = [&] { return tanh_gaussian_loss(rows, dim, dm, ds, de, dga, dgl); };
       check_close(gmean, numeric_grad(loss, dm), 2e-3, 1e-5);
       check_close(glog_std, numeric_grad(loss, ds), 2e-3, 1e-5);
@@ -185,9 +191,10 @@ TEST_SUITE("unit") {
     for (const KernelTable* t : all_tables()) {
       Vec u(4), a(4), lp(1), gm(4), gs(4);
       const Vec ga = {1.0f, 1.0f, 1.0f, 1.0f}, gl = {1.0f};
-      t->tanh_gaussian_forward(1, 4, mean.data(), log_std.data(), eps.data(), u.data(), a.data(), lp.data());
-      t->tanh_gaussian_backward(1, 4, log_std.data(), eps.data(), a.data(), ga.data(), gl.data(), gm.data(),
-                                gs.data());
+      t->tanh_gaussian_forward(1, 4, mean.data(), log_std.data(), eps.data(), u.data(), a.data(),
+                               lp.data());
+      t->tanh_gaussian_backward(1, 4, log_std.data(), eps.data(), a.data(), ga.data(), gl.data(),
+                                gm.data(), gs.data());
       CHECK(std::isfinite(lp[0]));
       for (int i = 0; i < 4; ++i) {
         CHECK(std::isfinite(gm[i]));
@@ -218,26 +225,32 @@ TEST_SUITE("unit") {
       auto loss = [&] {
         double s = 0;
         for (std::size_t i = 0; i < n; ++i)
-          s += dg[i] * ((de[i] - dmu[i]) * (de[i] - dmu[i]) / (2 * dvar[i]) + 0.5 * std::log(dvar[i]));
+          s += dg[i] *
+               ((de[i] - dmu[i]) * (de[i] - dmu[i]) / (2 * dvar[i]) + 0.5 * std::log(dvar[i]));
         return s;
       };
       Vec gmu(n), gvar(n);
-      t->gaussian_nll_backward(n, e.data(), mu.data(), var.data(), g.data(), gmu.data(), gvar.data());
+      t->gaussian_nll_backward(n, e.data(), mu.data(), var.data(), g.data(), gmu.data(),
+                               gvar.data());
       check_close(gmu, numeric_grad(loss, dmu), 1e-4, 1e-6);
       check_close(gvar, numeric_grad(loss, dvar), 1e-4, 1e-6);
       // grad = null means weight 1
       Vec gmu1(n), gvar1(n);
-      t->gaussian_nll_backward(n, e.data(), mu.data(), var.data(), nullptr, gmu1.data(), gvar1.data());
+      t->gaussian_nll_backward(n, e.data(), mu.data(), var.data(), nullptr, gmu1.data(),
+                               gvar1.data());
       for (std::size_t i = 0; i < n; ++i) {
         CHECK(gmu1[i] == doctest::Approx((dmu[i] - de[i]) / dvar[i]).epsilon(1e-5));
-        CHECK(gvar1[i] == doctest::Approx((1 - (de[i] - dmu[i]) * (de[i] - dmu[i]) / dvar[i]) / (2 * dvar[i]))
-                              .epsilon(1e-4)
-                              .scale(1.0));
+        CHECK(gvar1[i] ==
+              doctest::Approx((1 - (de[i] - dmu[i]) * (de[i] - dmu[i]) / dvar[i]) / (2 * dvar[i]))
+                  .epsilon(1e-4)
+                  .scale(1.0));
       }
     }
   }
 
-  TEST_CASE("club_terms equals the brute-force n^2 pair sum and its gradient matches finite differences") {
+  TEST_CASE(
+      "club_terms equals the brute-force n^2 pair sum and its gradient matches finite "
+      "differences") {
     const std::uint64_t seed = test_seed();
     CAPTURE(seed);
     const int shapes[][2] = {{1, 1}, {3, 2}, {8, 5}, {12, 20}, {17, 9}};
@@ -259,7 +272,9 @@ TEST_SUITE("unit") {
         const DVec dmu = to_double(mu), dvar = to_double(var);
         CHECK(pos == doctest::Approx(club_pos(n, dim, de, dmu, dvar)).epsilon(1e-5));
         CHECK(neg == doctest::Approx(club_neg_brute(n, dim, de, dmu, dvar)).epsilon(1e-5));
-        auto loss = [&] { return scale * (club_neg_brute(n, dim, de, dmu, dvar) - club_pos(n, dim, de, dmu, dvar)); };
+        auto loss = [&] {
+          return scale * (club_neg_brute(n, dim, de, dmu, dvar) - club_pos(n, dim, de, dmu, dvar));
+        };
         check_close(grad, numeric_grad(loss, de), 1e-4, 1e-7);
       }
     }
@@ -276,8 +291,11 @@ TEST_SUITE("unit") {
     for (const KernelTable* t : all_tables()) {
       float pos = 0, neg = 0;
       t->club_terms(n, dim, e.data(), mu.data(), var.data(), 1.0f, &pos, &neg, nullptr);
-      CHECK(neg == doctest::Approx(club_neg_brute(n, dim, to_double(e), to_double(mu), to_double(var))).epsilon(1e-4));
-      CHECK(pos == doctest::Approx(club_pos(n, dim, to_double(e), to_double(mu), to_double(var))).epsilon(1e-4));
+      CHECK(neg ==
+            doctest::Approx(club_neg_brute(n, dim, to_double(e), to_double(mu), to_double(var)))
+                .epsilon(1e-4));
+      CHECK(pos == doctest::Approx(club_pos(n, dim, to_double(e), to_double(mu), to_double(var)))
+                       .epsilon(1e-4));
     }
   }
 

@@ -1,8 +1,6 @@
 // Transcendental and loss kernels: every variant bitwise equal to ref ("property"), and ref
 // against double-precision truth: accuracy bounds, extreme inputs, finite-difference gradients,
 // brute-force CLUB pairs ("unit").
-#include <doctest/doctest.h>
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -12,6 +10,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 #include "kernels/detail/parts.hpp"
@@ -30,7 +30,9 @@ std::uint64_t test_seed() {
   return 20240611;
 }
 
-const KernelTable& ref_table() { return *kn::table(Variant::ref); }
+const KernelTable& ref_table() {
+  return *kn::table(Variant::ref);
+}
 
 // the SIMD tables this CPU and build can run; the others are reported, not failed
 std::vector<const KernelTable*> simd_tables() {
@@ -53,9 +55,12 @@ std::vector<std::size_t> lengths(csro::Rng& rng) {
 }
 
 bool same_bits(const Vec& a, const Vec& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
-bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(float a, float b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 // index of the first differing float, for the failure message
 std::size_t first_diff(const Vec& a, const Vec& b) {
@@ -66,16 +71,24 @@ std::size_t first_diff(const Vec& a, const Vec& b) {
 
 // wide mix: moderate values, large magnitudes, tiny ones and a few specials
 Vec mixed_inputs(csro::Rng& rng, std::size_t n) {
-  static const float specials[] = {0.0f,    -0.0f,    1.0f,    -1.0f,   88.0f,  -88.0f, 87.5f,
-                                   -87.5f,  1e30f,    -1e30f,  FLT_MAX, -FLT_MAX, FLT_MIN,
-                                   -FLT_MIN, 1e-40f,  -1e-40f, 0.55f,   -0.55f, 9.5f,   -9.5f};
+  static const float specials[] = {0.0f,   -0.0f,   1.0f,   -1.0f,   88.0f,    -88.0f,  87.5f,
+                                   -87.5f, 1e30f,   -1e30f, FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN,
+                                   1e-40f, -1e-40f, 0.55f,  -0.55f,  9.5f,     -9.5f};
   Vec x(n);
   for (std::size_t i = 0; i < n; ++i) {
     switch (rng.below(4)) {
-      case 0: x[i] = rng.uniform(-6.0f, 6.0f); break;
-      case 1: x[i] = rng.uniform(-100.0f, 100.0f); break;
-      case 2: x[i] = std::ldexp(rng.uniform(-1.0f, 1.0f), static_cast<int>(rng.range(-40, 20))); break;
-      default: x[i] = specials[rng.below(sizeof specials / sizeof specials[0])]; break;
+      case 0:
+        x[i] = rng.uniform(-6.0f, 6.0f);
+        break;
+      case 1:
+        x[i] = rng.uniform(-100.0f, 100.0f);
+        break;
+      case 2:
+        x[i] = std::ldexp(rng.uniform(-1.0f, 1.0f), static_cast<int>(rng.range(-40, 20)));
+        break;
+      default:
+        x[i] = specials[rng.below(sizeof specials / sizeof specials[0])];
+        break;
     }
   }
   return x;
@@ -159,7 +172,7 @@ TEST_SUITE("property") {
     const std::uint64_t seed = test_seed();
     CAPTURE(seed);
     csro::Rng rng(seed, "test_math_tanh_gaussian", 0);
-    const int shapes[][2] = {{0, 3}, {3, 0}, {1, 1}, {1, 7}, {1, 8}, {1, 9}, {2, 15},
+    const int shapes[][2] = {{0, 3},  {3, 0},  {1, 1},  {1, 7}, {1, 8},  {1, 9},  {2, 15},
                              {1, 16}, {3, 17}, {2, 35}, {5, 6}, {64, 6}, {37, 2}, {9, 20}};
     for (const KernelTable* t : simd_tables()) {
       CAPTURE(std::string(kn::name(t->variant)));
@@ -168,14 +181,15 @@ TEST_SUITE("property") {
         CAPTURE(rows);
         CAPTURE(dim);
         const std::size_t n = static_cast<std::size_t>(rows) * dim;
-        const Vec mean = uniform_vec(rng, n, -3.0f, 3.0f), log_std = uniform_vec(rng, n, -20.0f, 2.0f);
+        const Vec mean = uniform_vec(rng, n, -3.0f, 3.0f),
+                  log_std = uniform_vec(rng, n, -20.0f, 2.0f);
         Vec eps(n);
         for (float& v : eps) v = rng.normal();
         Vec u0(n), a0(n), lp0(rows), u1(n), a1(n), lp1(rows);
-        ref_table().tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(), u0.data(),
-                                          a0.data(), lp0.data());
-        t->tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(), u1.data(), a1.data(),
-                                 lp1.data());
+        ref_table().tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(),
+                                          u0.data(), a0.data(), lp0.data());
+        t->tanh_gaussian_forward(rows, dim, mean.data(), log_std.data(), eps.data(), u1.data(),
+                                 a1.data(), lp1.data());
         CHECK(same_bits(u0, u1));
         CHECK(same_bits(a0, a1));
         CHECK(same_bits(lp0, lp1));
@@ -186,10 +200,10 @@ TEST_SUITE("property") {
           const float* pga = (mode & 1) ? ga.data() : nullptr;
           const float* pgl = (mode & 2) ? gl.data() : nullptr;
           Vec gm0(n), gs0(n), gm1(n), gs1(n);
-          ref_table().tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a0.data(), pga, pgl,
-                                             gm0.data(), gs0.data());
-          t->tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a0.data(), pga, pgl, gm1.data(),
-                                    gs1.data());
+          ref_table().tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a0.data(), pga,
+                                             pgl, gm0.data(), gs0.data());
+          t->tanh_gaussian_backward(rows, dim, log_std.data(), eps.data(), a0.data(), pga, pgl,
+                                    gm1.data(), gs1.data());
           CHECK(same_bits(gm0, gm1));
           CHECK(same_bits(gs0, gs1));
         }
@@ -207,7 +221,8 @@ TEST_SUITE("property") {
         CAPTURE(n);
         const Vec e = uniform_vec(rng, n, -1.0f, 1.0f), mu = uniform_vec(rng, n, -2.0f, 2.0f);
         Vec var(n);
-        for (float& v : var) v = std::ldexp(rng.uniform(0.5f, 1.0f), static_cast<int>(rng.range(-20, 6)));
+        for (float& v : var)
+          v = std::ldexp(rng.uniform(0.5f, 1.0f), static_cast<int>(rng.range(-20, 6)));
         const Vec g = uniform_vec(rng, n, -2.0f, 2.0f);
         Vec l0(n + 16, 3.0f), l1(n + 16, 3.0f);
         ref_table().gaussian_nll_forward(n, e.data(), mu.data(), var.data(), l0.data());
@@ -215,7 +230,8 @@ TEST_SUITE("property") {
         CHECK(same_bits(l0, l1));
         for (const float* pg : {static_cast<const float*>(nullptr), g.data()}) {
           Vec gm0(n + 16, 3.0f), gv0(n + 16, 3.0f), gm1(n + 16, 3.0f), gv1(n + 16, 3.0f);
-          ref_table().gaussian_nll_backward(n, e.data(), mu.data(), var.data(), pg, gm0.data(), gv0.data());
+          ref_table().gaussian_nll_backward(n, e.data(), mu.data(), var.data(), pg, gm0.data(),
+                                            gv0.data());
           t->gaussian_nll_backward(n, e.data(), mu.data(), var.data(), pg, gm1.data(), gv1.data());
           CHECK(same_bits(gm0, gm1));
           CHECK(same_bits(gv0, gv1));
@@ -242,7 +258,8 @@ TEST_SUITE("property") {
           const float scale = rng.uniform(0.5f, 30.0f);
           float p0 = -1, q0 = -1, p1 = -2, q1 = -2;
           Vec g0(cnt + 16, 5.0f), g1(cnt + 16, 5.0f);
-          ref_table().club_terms(n, dim, e.data(), mu.data(), var.data(), scale, &p0, &q0, g0.data());
+          ref_table().club_terms(n, dim, e.data(), mu.data(), var.data(), scale, &p0, &q0,
+                                 g0.data());
           t->club_terms(n, dim, e.data(), mu.data(), var.data(), scale, &p1, &q1, g1.data());
           CHECK(same_bits(p0, p1));
           CHECK(same_bits(q0, q1));
@@ -277,7 +294,8 @@ TEST_SUITE("property") {
               ids[i] = ids_mode == 0 ? i : static_cast<std::int32_t>(rng.below(3));
             const float scale = rng.uniform(0.5f, 10.0f);
             Vec g0(cnt + 16, 5.0f), g1(cnt + 16, 5.0f);
-            const float l0 = ref_table().focal_loss(tt, dim, z.data(), ids.data(), scale, g0.data());
+            const float l0 =
+                ref_table().focal_loss(tt, dim, z.data(), ids.data(), scale, g0.data());
             const float l1 = t->focal_loss(tt, dim, z.data(), ids.data(), scale, g1.data());
             CHECK(same_bits(l0, l1));
             CHECK(same_bits(g0, g1));
@@ -332,7 +350,9 @@ double max_ulp(Unary fn, double lo, double hi, const std::function<double(double
   return worst;
 }
 
-double softplus_d(double x) { return x > 0 ? x + std::log1p(std::exp(-x)) : std::log1p(std::exp(x)); }
+double softplus_d(double x) {
+  return x > 0 ? x + std::log1p(std::exp(-x)) : std::log1p(std::exp(x));
+}
 
 }  // namespace
 
@@ -341,16 +361,22 @@ TEST_SUITE("unit") {
     const KernelTable& t = ref_table();
     double at = 0;
     // exp: 1.5 ulp inside the clamp
-    CHECK(max_ulp(t.exp, -87.3, 88.7, [](double x) { return std::exp(x); }, &at) <= 1.5);
+    CHECK(max_ulp(
+              t.exp, -87.3, 88.7, [](double x) { return std::exp(x); }, &at) <= 1.5);
     CAPTURE(at);
     // log: 1.5 ulp over all positive normal floats
-    CHECK(max_ulp(t.log, FLT_MIN, FLT_MAX, [](double x) { return std::log(x); }, &at) <= 1.5);
+    CHECK(max_ulp(
+              t.log, FLT_MIN, FLT_MAX, [](double x) { return std::log(x); }, &at) <= 1.5);
     // tanh: 2 ulp (relative) everywhere
-    CHECK(max_ulp(t.tanh, -30.0, 30.0, [](double x) { return std::tanh(x); }, &at) <= 2.0);
+    CHECK(max_ulp(
+              t.tanh, -30.0, 30.0, [](double x) { return std::tanh(x); }, &at) <= 2.0);
     // softplus 3.5 ulp for x >= -87.3, log_sigmoid mirrored, sigmoid 3 ulp
     CHECK(max_ulp(t.softplus, -87.3, 1e30, softplus_d, &at) <= 3.5);
-    CHECK(max_ulp(t.log_sigmoid, -1e30, 87.3, [](double x) { return -softplus_d(-x); }, &at) <= 3.5);
-    CHECK(max_ulp(t.sigmoid, -87.3, 1e30, [](double x) { return 1.0 / (1.0 + std::exp(-x)); }, &at) <= 3.0);
+    CHECK(max_ulp(
+              t.log_sigmoid, -1e30, 87.3, [](double x) { return -softplus_d(-x); }, &at) <= 3.5);
+    CHECK(max_ulp(
+              t.sigmoid, -87.3, 1e30, [](double x) { return 1.0 / (1.0 + std::exp(-x)); }, &at) <=
+          3.0);
     // tanh's absolute error stays below 1e-7 too
     Vec x, y;
     for (int i = -40000; i <= 40000; ++i) x.push_back(static_cast<float>(i) * 2.5e-4f);
@@ -368,14 +394,15 @@ TEST_SUITE("unit") {
     for (float x : {-17.0f, -30.0f, -60.0f, -80.0f}) {
       CAPTURE(x);
       CHECK(ulp_error(apply1(t, &KernelTable::softplus, x), softplus_d(x)) <= 3.0);
-      CHECK(ulp_error(apply1(t, &KernelTable::sigmoid, x), 1.0 / (1.0 + std::exp(-double(x)))) <= 3.0);
+      CHECK(ulp_error(apply1(t, &KernelTable::sigmoid, x), 1.0 / (1.0 + std::exp(-double(x)))) <=
+            3.0);
     }
   }
 
   TEST_CASE("transcendentals stay finite and saturate cleanly on extreme inputs") {
-    const float extremes[] = {1e30f,   -1e30f,  88.0f,   -88.0f,  87.5f,   -87.5f,    88.7f,
-                              -87.3f,  89.0f,   -89.0f,  1e-40f,  -1e-40f, 1e-45f,    0.0f,
-                              -0.0f,   FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN, 0.55f, -0.55f};
+    const float extremes[] = {1e30f,  -1e30f,  88.0f,    -88.0f,  87.5f,    -87.5f, 88.7f,
+                              -87.3f, 89.0f,   -89.0f,   1e-40f,  -1e-40f,  1e-45f, 0.0f,
+                              -0.0f,  FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN, 0.55f,  -0.55f};
     for (const KernelTable* t : all_tables()) {
       CAPTURE(std::string(kn::name(t->variant)));
       for (const UnaryOp& op : kUnary) {
@@ -415,9 +442,10 @@ TEST_SUITE("unit") {
     // exp/log/tanh/softplus/log_sigmoid/sigmoid are all non-decreasing; sweep a sorted grid through
     // the branch points (tanh 0.55, log's sqrt(2) split, exp's range steps) and the clamps
     Vec x;
-    for (int i = -1000000; i <= 1000000; ++i) x.push_back(static_cast<float>(i) * 1e-4f);  // [-100, 100]
-    for (float v = 0.5f; v < 0.6f; v = std::nextafter(v, 1.0f)) x.push_back(v);          // tanh switch
-    for (float v = 1.41f; v < 1.42f; v = std::nextafter(v, 2.0f)) x.push_back(v);        // log split
+    for (int i = -1000000; i <= 1000000; ++i)
+      x.push_back(static_cast<float>(i) * 1e-4f);                                  // [-100, 100]
+    for (float v = 0.5f; v < 0.6f; v = std::nextafter(v, 1.0f)) x.push_back(v);    // tanh switch
+    for (float v = 1.41f; v < 1.42f; v = std::nextafter(v, 2.0f)) x.push_back(v);  // log split
     for (float v = 1e-30f; v < 1e30f; v *= 1.001f) x.push_back(v);
     x.push_back(FLT_MAX);
     x.push_back(-FLT_MAX);
@@ -429,7 +457,8 @@ TEST_SUITE("unit") {
         CAPTURE(std::string(op.name));
         (t->*op.fn)(x.size(), x.data(), y.data());
         // softplus and log_sigmoid add two rounded terms and may dip by one ulp (math.hpp)
-        const bool composite = op.fn == &KernelTable::softplus || op.fn == &KernelTable::log_sigmoid;
+        const bool composite =
+            op.fn == &KernelTable::softplus || op.fn == &KernelTable::log_sigmoid;
         std::size_t bad = 0, first_bad = 0;
         for (std::size_t i = 1; i < x.size(); ++i) {
           // log is only meaningful (and monotone) on positive inputs

@@ -2,13 +2,12 @@
 // under the build tree, and the sha256 fingerprint of a run directory.
 #pragma once
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sys/wait.h>
 #include <utility>
 #include <vector>
 
@@ -27,7 +26,9 @@ struct Outcome {
   std::string output;  // stdout + stderr
 };
 
-inline std::string quote(const std::string& s) { return "'" + s + "'"; }
+inline std::string quote(const std::string& s) {
+  return "'" + s + "'";
+}
 
 inline Outcome run(const std::string& cmd) {
   Outcome o;
@@ -58,7 +59,8 @@ inline std::vector<std::pair<std::string, std::string>> fingerprint(const fs::pa
     const std::string rel = fs::relative(f, dir).string();
     // wall-clock files and results.json (it carries wall time) are excluded; config.toml also
     // records util.threads and util.out_dir, which differ on purpose, so only its hash line counts
-    if (rel.find("timing") != std::string::npos || fs::path(rel).filename() == "results.json") continue;
+    if (rel.find("timing") != std::string::npos || fs::path(rel).filename() == "results.json")
+      continue;
     if (fs::path(rel).filename() == "csro.lock") continue;  // the holder's pid, not an output
     if (fs::path(rel).filename() == "config.toml") {  // a sweep's runs have theirs one level down
       std::ifstream in(f);

@@ -24,7 +24,9 @@ constexpr int kMc = 192;
 constexpr int kNc = 256;
 // rows below a multiple of kMr (all of M when M < 6) run wide tiles across N instead, so that
 // a 1-row product still keeps enough independent chains to cover the FMA latency
-constexpr int wide_nv(int mr) { return mr == 1 ? 8 : mr <= 3 ? 4 : 2; }
+constexpr int wide_nv(int mr) {
+  return mr == 1 ? 8 : mr <= 3 ? 4 : 2;
+}
 
 // lanes < cols set (cols may exceed 8: then every lane)
 __m256i tail_mask(int cols) noexcept {
@@ -219,7 +221,8 @@ void col_tile(const ColTile& t) noexcept {
     const __m256 bv = _mm256_broadcast_ss(b);
 #pragma GCC unroll 8
     for (int v = 0; v < NV; ++v) {
-      const __m256 av = v == NV - 1 ? _mm256_maskload_ps(a + v * kW, last) : _mm256_loadu_ps(a + v * kW);
+      const __m256 av =
+          v == NV - 1 ? _mm256_maskload_ps(a + v * kW, last) : _mm256_loadu_ps(a + v * kW);
       acc[v] = _mm256_fmadd_ps(av, bv, acc[v]);
     }
     a += cs;

@@ -1,10 +1,11 @@
 // AVX2+FMA transcendental and loss kernels: kernels/math.hpp instantiated with VecF8. Bitwise equal
 // to kernels/ref/math.cpp (tests/kernels/test_math_kernels.cpp checks it).
+#include "kernels/math.hpp"
+
 #include <cstddef>
 #include <cstdint>
 
 #include "kernels/detail/parts.hpp"
-#include "kernels/math.hpp"
 
 namespace csro::kernels::detail {
 namespace {

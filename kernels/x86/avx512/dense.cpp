@@ -24,7 +24,9 @@ constexpr int kMc = 192;
 constexpr int kNc = 256;
 // rows below a multiple of kMr (all of M when M < 6) run wide tiles across N instead, so that
 // a 1-row product still keeps enough independent chains to cover the FMA latency
-constexpr int wide_nv(int mr) { return mr == 1 ? 16 : mr <= 3 ? 8 : 4; }
+constexpr int wide_nv(int mr) {
+  return mr == 1 ? 16 : mr <= 3 ? 8 : 4;
+}
 
 __mmask16 tail_mask(int cols) noexcept {  // cols in 1..16
   return static_cast<__mmask16>((1u << cols) - 1u);
@@ -175,7 +177,7 @@ struct ColTile {
   float* c;
   std::ptrdiff_t ldc;
   int k, rows;
-  float init;         // bias[0], or 0
+  float init;  // bias[0], or 0
   bool load_c, relu;
   __mmask16 last;
 };
@@ -206,7 +208,8 @@ void col_tile(const ColTile& t) noexcept {
   for (int v = 0; v < NV; ++v) {
     const __mmask16 m = v == NV - 1 ? t.last : full;
     const int n = v == NV - 1 ? t.rows - v * kW : kW;
-    acc[v] = t.load_c ? load_col(t.c + v * kW * t.ldc, t.ldc, n, m) : _mm512_maskz_mov_ps(m, _mm512_set1_ps(t.init));
+    acc[v] = t.load_c ? load_col(t.c + v * kW * t.ldc, t.ldc, n, m)
+                      : _mm512_maskz_mov_ps(m, _mm512_set1_ps(t.init));
   }
   const float* a = t.a;
   const float* b = t.b;
@@ -310,7 +313,8 @@ void row_tile(const float* a, std::ptrdiff_t rs, const float* b, std::ptrdiff_t 
   for (int v = 0; v < RV; ++v) {
     const int n = rows - v * kW < kW ? rows - v * kW : kW;
     const __mmask16 m = n == kW ? full : tail_mask(n);
-    acc[v] = load_c ? load_col(c + v * kW * ldc, ldc, n, m) : _mm512_maskz_mov_ps(m, _mm512_set1_ps(init));
+    acc[v] = load_c ? load_col(c + v * kW * ldc, ldc, n, m)
+                    : _mm512_maskz_mov_ps(m, _mm512_set1_ps(init));
   }
   for (int p0 = 0; p0 < k; p0 += kW) {
     const int kt = k - p0 < kW ? k - p0 : kW;

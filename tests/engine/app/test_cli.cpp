@@ -96,25 +96,26 @@ TEST_SUITE("integration") {
   }
 
   TEST_CASE("cli: bad input and usage errors exit 2 with one line") {
-    const char* const cases[] = {"frobnicate",
-                                 "--no-such-flag kernels",
-                                 "config",
-                                 "config show",
-                                 "config show configs/missing.toml",
-                                 "config show configs/point_robot.toml --set algo.meta_batch",
-                                 "config show configs/point_robot.toml --set algo.meta_batch=eight",
-                                 "config show configs/point_robot.toml --set algo.meta_batch=0",
-                                 "config show configs/point_robot.toml --set algo.num_iterations=0",
-                                 "--threads 0 kernels",
-                                 "--threads 65 kernels",
-                                 "--kernels sse9 kernels",
-                                 "kernels --set algo.meta_batch=8",
-                                 "config show /dev/zero",  // would read forever without the cap
-                                 "run /dev/zero",
-                                 "config show configs",    // a directory is not an empty config
-                                 "--seed -1 config show configs/point_robot.toml",
-                                 "config show configs/point_robot.toml --set data.dir=configs/point_robot.toml",
-                                 ""};
+    const char* const cases[] = {
+        "frobnicate",
+        "--no-such-flag kernels",
+        "config",
+        "config show",
+        "config show configs/missing.toml",
+        "config show configs/point_robot.toml --set algo.meta_batch",
+        "config show configs/point_robot.toml --set algo.meta_batch=eight",
+        "config show configs/point_robot.toml --set algo.meta_batch=0",
+        "config show configs/point_robot.toml --set algo.num_iterations=0",
+        "--threads 0 kernels",
+        "--threads 65 kernels",
+        "--kernels sse9 kernels",
+        "kernels --set algo.meta_batch=8",
+        "config show /dev/zero",  // would read forever without the cap
+        "run /dev/zero",
+        "config show configs",  // a directory is not an empty config
+        "--seed -1 config show configs/point_robot.toml",
+        "config show configs/point_robot.toml --set data.dir=configs/point_robot.toml",
+        ""};
     for (const char* args : cases) {
       CAPTURE(args);
       const Run r = run_csro(args);
@@ -124,7 +125,8 @@ TEST_SUITE("integration") {
     CHECK(has(run_csro("frobnicate").err, "unknown subcommand 'frobnicate'"));
     CHECK(has(run_csro("config show configs/missing.toml").err, "configs/missing.toml"));
     CHECK(has(run_csro("--kernels sse9 kernels").err, "sse9"));
-    CHECK(has(run_csro("run /dev/zero").err, "/dev/zero: expected a TOML config file, found not a regular file"));
+    CHECK(has(run_csro("run /dev/zero").err,
+              "/dev/zero: expected a TOML config file, found not a regular file"));
     CHECK(has(run_csro("config show configs").err, "found a directory"));
     // a seed below 0 says what a seed is, not CLI11's range of doubles in 300 digits
     const Run seed = run_csro("--seed -1 config show configs/point_robot.toml");
@@ -132,11 +134,13 @@ TEST_SUITE("integration") {
     CHECK(has(seed.err, "an integer >= 0, found -1"));
     CHECK(seed.err.size() < 200);
     // data.dir naming a file is named as data.dir, before anything is made
-    const Run dd = run_csro("config show configs/point_robot.toml --set data.dir=configs/point_robot.toml");
+    const Run dd =
+        run_csro("config show configs/point_robot.toml --set data.dir=configs/point_robot.toml");
     CHECK(has(dd.err, "data.dir"));
     CHECK(has(dd.err, "not a directory"));
     // config show validates as run does: an empty file resolves to no env at all
-    const std::filesystem::path empty = std::filesystem::path(CSRO_BINARY_DIR) / "test-tmp" / "empty.toml";
+    const std::filesystem::path empty =
+        std::filesystem::path(CSRO_BINARY_DIR) / "test-tmp" / "empty.toml";
     std::filesystem::create_directories(empty.parent_path());
     { std::ofstream(empty) << ""; }
     const Run e = run_csro("config show " + empty.string());

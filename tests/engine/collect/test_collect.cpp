@@ -1,13 +1,13 @@
 // collect<PointRobot>: tiny runs that check the schedule, the files, determinism across thread
 // counts, resume, hash mismatches, and that SAC learns the point robot.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/collect/collect.hpp"
 #include "engine/config/config.hpp"
@@ -23,14 +23,20 @@ namespace fs = std::filesystem;
 using csro::envs::PointRobot;
 
 csro::config::Config tiny(std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets = {
-      "env.n_tasks=3",          "env.n_train_tasks=2",
-      "env.n_eval_tasks=1",     "algo.meta_batch=2",
-      "collect.hidden_size=256", "collect.batch_size=64",
-      "collect.total_steps=400", "collect.seed_steps=100",
-      "collect.eval_every=100",  "collect.det_eval_episodes=1",
-      "collect.sample_eval_episodes=3", "data.n_trj=3",
-      "data.train_epoch=[200, 400, 100]", "data.eval_epoch=[200, 400, 100]"};
+  std::vector<std::string> sets = {"env.n_tasks=3",
+                                   "env.n_train_tasks=2",
+                                   "env.n_eval_tasks=1",
+                                   "algo.meta_batch=2",
+                                   "collect.hidden_size=256",
+                                   "collect.batch_size=64",
+                                   "collect.total_steps=400",
+                                   "collect.seed_steps=100",
+                                   "collect.eval_every=100",
+                                   "collect.det_eval_episodes=1",
+                                   "collect.sample_eval_episodes=3",
+                                   "data.n_trj=3",
+                                   "data.train_epoch=[200, 400, 100]",
+                                   "data.eval_epoch=[200, 400, 100]"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   std::vector<csro::config::Override> ov;
   for (const std::string& s : sets) ov.push_back(csro::config::parse_override(s));
@@ -147,7 +153,8 @@ TEST_SUITE("integration") {
     CHECK(da == db);
 
     // everything done: nothing runs, nothing changes
-    const csro::collect::Result again = csro::collect::collect<PointRobot>(cfg, two, a.path(), quiet());
+    const csro::collect::Result again =
+        csro::collect::collect<PointRobot>(cfg, two, a.path(), quiet());
     CHECK(again.skipped == std::vector<int>{0, 1, 2});
     CHECK(again.updates == 0);
     CHECK(again.rows.size() == 9);
@@ -155,7 +162,8 @@ TEST_SUITE("integration") {
 
     // a missing dataset: only that task runs again, to the same bytes
     fs::remove(csro::collect::dataset_path(cfg, a.path(), 1));
-    const csro::collect::Result part = csro::collect::collect<PointRobot>(cfg, two, a.path(), quiet());
+    const csro::collect::Result part =
+        csro::collect::collect<PointRobot>(cfg, two, a.path(), quiet());
     CHECK(part.skipped == std::vector<int>{0, 2});
     CHECK(part.updates == 300);
     CHECK(digests(a.path()) == da);
@@ -170,7 +178,8 @@ TEST_SUITE("integration") {
     // collection); the collection's own seed does not
     CHECK(csro::collect::dataset_hash(tiny({"data.n_trj=2"})) ==
           csro::collect::dataset_hash(tiny()));
-    CHECK(csro::collect::dataset_hash(tiny({"util.seed=3"})) == csro::collect::dataset_hash(tiny()));
+    CHECK(csro::collect::dataset_hash(tiny({"util.seed=3"})) ==
+          csro::collect::dataset_hash(tiny()));
     try {
       csro::collect::collect<PointRobot>(tiny({"collect.seed=1"}), pool, dir.path(), quiet());
       FAIL("no error");
@@ -205,19 +214,19 @@ TEST_SUITE("integration") {
     // -20.3, episode std 3.0, measured over 4000 episodes of the 40 tasks). A straight path to
     // the goal gets about -4.5.
     csro::test::TempDir dir("collect-learn");
-    const csro::config::Config cfg = tiny(
-        {"collect.batch_size=128", "collect.lr=0.0003", "collect.total_steps=2500",
-         "collect.seed_steps=500", "collect.eval_every=500", "collect.sample_eval_episodes=2",
-         "data.n_trj=2", "data.train_epoch=[2000, 2500, 500]",
-         "data.eval_epoch=[2000, 2500, 500]"});
+    const csro::config::Config cfg =
+        tiny({"collect.batch_size=128", "collect.lr=0.0003", "collect.total_steps=2500",
+              "collect.seed_steps=500", "collect.eval_every=500", "collect.sample_eval_episodes=2",
+              "data.n_trj=2", "data.train_epoch=[2000, 2500, 500]",
+              "data.eval_epoch=[2000, 2500, 500]"});
     csro::ThreadPool pool(1);
     csro::collect::Options opt = quiet();
     opt.tasks = {1};
     const csro::collect::Result r = csro::collect::collect<PointRobot>(cfg, pool, dir.path(), opt);
     REQUIRE(r.rows.size() == 4);
     const auto first = r.rows.front(), last = r.rows.back();
-    MESSAGE("det return " << first.det_return << " at " << first.label << " -> "
-                          << last.det_return << " at " << last.label);
+    MESSAGE("det return " << first.det_return << " at " << first.label << " -> " << last.det_return
+                          << " at " << last.label);
     CHECK(last.label == 2000);
     CHECK(last.det_return > -10.0);
     CHECK(last.det_return > first.det_return + 8.0);

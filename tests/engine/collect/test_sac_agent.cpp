@@ -1,11 +1,11 @@
 // SacAgent: the pytorch_sac losses and gradients on a hand-made batch against a double-precision
 // re-derivation, orthogonal init, the config shape checks, and no heap allocation in act/update.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstring>
 #include <numbers>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/error.hpp"
 #include "engine/rl/sac_behavior.hpp"
@@ -269,14 +269,15 @@ TEST_SUITE("unit") {
     const double cmean = -logp_mean + 2.0;
     CHECK(st.alpha_loss == doctest::Approx(alpha * cmean).epsilon(1e-5));
     const double g = alpha * cmean;  // d L / d log_alpha; the first Adam step is lr g / (|g| + eps)
-    CHECK(agent.log_alpha() == doctest::Approx(log_alpha0 - 1e-2 * g / (std::abs(g) + 1e-8))
-                                   .epsilon(1e-6));
+    CHECK(agent.log_alpha() ==
+          doctest::Approx(log_alpha0 - 1e-2 * g / (std::abs(g) + 1e-8)).epsilon(1e-6));
 
     // targets: Polyak with tau 0.1 towards the updated critics
     const RefNet t1_1 = ref_of(agent.q1_target().core());
     for (std::size_t l = 0; l < t1_1.w.size(); ++l)
       for (std::size_t i = 0; i < t1_1.w[l].size(); ++i)
-        CHECK(t1_1.w[l][i] == doctest::Approx(0.9 * t1_0.w[l][i] + 0.1 * q1_1.w[l][i]).epsilon(1e-5));
+        CHECK(t1_1.w[l][i] ==
+              doctest::Approx(0.9 * t1_0.w[l][i] + 0.1 * q1_1.w[l][i]).epsilon(1e-5));
   }
 
   TEST_CASE("sac: actor and target updates follow their periods") {

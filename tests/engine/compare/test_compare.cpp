@@ -1,11 +1,11 @@
 // The cross-simulator comparison (engine/compare): distances, the self-comparison, and every
 // planar robot on every backend this build has, against the spec's reference traces.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/compare/compare.hpp"
 #include "envs/registry.hpp"
@@ -21,7 +21,8 @@ std::vector<std::unique_ptr<Sim>> sims_of(std::string_view name, int n_tasks = 4
   for (const auto& info : csro::envs::kEnvInfos) {
     if (info.name != name) continue;
     csro::envs::visit(name, info.backend, [&]<class E>(std::type_identity<E>) {
-      if constexpr (csro::envs::PhysicsEnv<E>) out.push_back(std::make_unique<csro::compare::SimOf<E>>(family));
+      if constexpr (csro::envs::PhysicsEnv<E>)
+        out.push_back(std::make_unique<csro::compare::SimOf<E>>(family));
     });
   }
   return out;
@@ -54,8 +55,10 @@ TEST_SUITE("unit") {
     // is a bug in set_state or in the harness
     std::vector<std::unique_ptr<Sim>> sims;
     const csro::envs::TaskFamily family{.n_tasks = 8};
-    sims.push_back(std::make_unique<csro::compare::SimOf<csro::envs::box2d::HalfCheetahVel>>(family));
-    sims.push_back(std::make_unique<csro::compare::SimOf<csro::envs::box2d::HalfCheetahVel>>(family));
+    sims.push_back(
+        std::make_unique<csro::compare::SimOf<csro::envs::box2d::HalfCheetahVel>>(family));
+    sims.push_back(
+        std::make_unique<csro::compare::SimOf<csro::envs::box2d::HalfCheetahVel>>(family));
     csro::compare::Options opt;
     opt.sequences = 2;
     opt.horizon = 30;
@@ -82,7 +85,8 @@ TEST_SUITE("unit") {
 }
 
 TEST_SUITE("unit") {
-  TEST_CASE("compare: the planar robots agree across backends on the reference trace and one step") {
+  TEST_CASE(
+      "compare: the planar robots agree across backends on the reference trace and one step") {
     // The reference trace (qpos0, zero action; spec 4.5) from one state on every backend this
     // build has. Tolerances from the traces each backend's own tests hold against MuJoCo 2.2.2:
     //  * one env step from the same state: the backends differ only by integrator, armature and
@@ -93,12 +97,16 @@ TEST_SUITE("unit") {
     //    high, test_box2d.cpp), so any two backends within the sum of theirs;
     //  * hopper and walker stand on qpos0 before they topple (~steps 70 and 66): after 20 steps
     //    their heights agree within 1 cm.
-    auto rest_tolerance = [](std::string_view backend) { return backend == "mujoco" ? 0.002 : 0.03; };
-    for (const std::string_view name : {"cheetah_vel", "hopper_rand_params", "walker_rand_params"}) {
+    auto rest_tolerance = [](std::string_view backend) {
+      return backend == "mujoco" ? 0.002 : 0.03;
+    };
+    for (const std::string_view name :
+         {"cheetah_vel", "hopper_rand_params", "walker_rand_params"}) {
       CAPTURE(name);
       auto sims = sims_of(name);
       REQUIRE(sims.size() >= 1);
-      if (sims.size() < 2) continue;  // a build with one backend for this robot has nothing to compare
+      if (sims.size() < 2)
+        continue;  // a build with one backend for this robot has nothing to compare
       csro::compare::Options opt;
       opt.sequences = 2;
       opt.horizon = 60;

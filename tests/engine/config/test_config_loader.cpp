@@ -9,8 +9,8 @@
 #include <doctest/doctest.h>
 
 #include "engine/config/config.hpp"
-#include "engine/core/fnv.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/fnv.hpp"
 
 namespace fs = std::filesystem;
 using csro::Error;

@@ -1,13 +1,12 @@
 // DirLock: one holder per directory across threads and processes, released by the kernel when the
 // holder dies (SIGKILL included), waiting on request.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
+#include <signal.h>
 #include <string>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 
 #include <doctest/doctest.h>
 
@@ -25,7 +24,8 @@ TEST_SUITE("unit") {
     {
       const DirLock first(run, "csro run first.toml", DirLock::Wait::no);
       CHECK(std::filesystem::is_directory(run));  // created
-      const auto e = catch_error([&] { const DirLock second(run, "csro run second.toml", DirLock::Wait::no); });
+      const auto e = catch_error(
+          [&] { const DirLock second(run, "csro run second.toml", DirLock::Wait::no); });
       CAPTURE(e.text);
       CHECK(e.thrown);
       CHECK(e.exit_code == 1);
@@ -68,7 +68,8 @@ TEST_SUITE("unit") {
     }
     char c = 0;
     REQUIRE(::read(ready[0], &c, 1) == 1);
-    const auto e = catch_error([&] { const DirLock mine(dir.path(), "parent", DirLock::Wait::no); });
+    const auto e =
+        catch_error([&] { const DirLock mine(dir.path(), "parent", DirLock::Wait::no); });
     CAPTURE(e.text);
     CHECK(e.has("in use by pid " + std::to_string(child) + ": child"));
     ::kill(child, SIGKILL);
@@ -83,7 +84,8 @@ TEST_SUITE("unit") {
   TEST_CASE("dir lock: a directory that cannot be made is a clear error") {
     csro::test::TempDir dir("lock-bad");
     csro::test::write_bytes(dir / "file", "x");
-    const auto e = catch_error([&] { const DirLock l(dir / "file" / "run", "x", DirLock::Wait::no); });
+    const auto e =
+        catch_error([&] { const DirLock l(dir / "file" / "run", "x", DirLock::Wait::no); });
     CAPTURE(e.text);
     CHECK(e.exit_code == 1);
     CHECK(e.has((dir / "file" / "run").string()));

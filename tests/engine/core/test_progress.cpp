@@ -1,7 +1,7 @@
-#include <doctest/doctest.h>
-
 #include <cstdio>
 #include <string>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/progress.hpp"
 

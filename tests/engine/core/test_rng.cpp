@@ -1,9 +1,9 @@
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <set>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 
@@ -12,10 +12,12 @@ using csro::Rng;
 TEST_SUITE("unit") {
   TEST_CASE("philox4x32-10 known answers (Random123 kat_vectors)") {
     using A4 = std::array<std::uint32_t, 4>;
-    CHECK(csro::philox4x32_10({0, 0, 0, 0}, {0, 0}) == A4{0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8});
+    CHECK(csro::philox4x32_10({0, 0, 0, 0}, {0, 0}) ==
+          A4{0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8});
     CHECK(csro::philox4x32_10({~0u, ~0u, ~0u, ~0u}, {~0u, ~0u}) ==
           A4{0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd});
-    CHECK(csro::philox4x32_10({0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344}, {0xa4093822, 0x299f31d0}) ==
+    CHECK(csro::philox4x32_10({0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344},
+                              {0xa4093822, 0x299f31d0}) ==
           A4{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1});
   }
 
@@ -27,7 +29,9 @@ TEST_SUITE("unit") {
       xb.push_back(b.next_u32());
     }
     CHECK(xa == xb);
-    auto first = [](Rng r) { return std::array<std::uint32_t, 3>{r.next_u32(), r.next_u32(), r.next_u32()}; };
+    auto first = [](Rng r) {
+      return std::array<std::uint32_t, 3>{r.next_u32(), r.next_u32(), r.next_u32()};
+    };
     const auto base = first(Rng(7, "collect", 17));
     CHECK(first(Rng(7, "collect", 16)) != base);
     CHECK(first(Rng(7, "train", 17)) != base);
@@ -35,7 +39,8 @@ TEST_SUITE("unit") {
   }
 
   TEST_CASE("streams: a task's stream does not depend on which other streams were drawn first") {
-    // Drawing task 3 after tasks 0..2 (one thread) or alone (another thread) gives the same numbers.
+    // Drawing task 3 after tasks 0..2 (one thread) or alone (another thread) gives the same
+    // numbers.
     std::vector<float> alone, after;
     {
       Rng r(1, "collect", 3);
@@ -77,7 +82,7 @@ TEST_SUITE("unit") {
       buckets[static_cast<int>(u * 10)]++;
     }
     const double mean = sum / n, var = sum2 / n - mean * mean;
-    CHECK(std::abs(mean) < 0.01);     // 4.5 sigma
+    CHECK(std::abs(mean) < 0.01);  // 4.5 sigma
     CHECK(std::abs(var - 1.0) < 0.015);
     CHECK(std::abs(usum / n - 0.5) < 0.003);
     for (int b : buckets) CHECK(std::abs(b - n / 10) < 600);  // chi-square-ish, ~4.5 sigma each
@@ -99,7 +104,8 @@ TEST_SUITE("unit") {
   }
 
   TEST_CASE("det_log agrees with libm to a few ulp over the whole range") {
-    for (double x : {1e-300, 4.9e-324, 1e-10, 0.1, 0.5, 0.70710678, 1.0, 1.0000001, 2.0, 3.0, 1e10, 1e300}) {
+    for (double x :
+         {1e-300, 4.9e-324, 1e-10, 0.1, 0.5, 0.70710678, 1.0, 1.0000001, 2.0, 3.0, 1e10, 1e300}) {
       CAPTURE(x);
       CHECK(csro::det_log(x) == doctest::Approx(std::log(x)).epsilon(1e-15));
     }

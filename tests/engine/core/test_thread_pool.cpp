@@ -1,8 +1,8 @@
-#include <doctest/doctest.h>
-
 #include <atomic>
 #include <cstring>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"

@@ -1,8 +1,8 @@
 // Each CSRO loss against a fixture worked out by hand (the arithmetic is in the comments).
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstdint>
+
+#include <doctest/doctest.h>
 
 #include "engine/csro/losses.hpp"
 
@@ -13,7 +13,7 @@ TEST_SUITE("unit") {
     const float r[] = {1.0f, -2.0f}, d[] = {0.0f, 1.0f}, vt[] = {10.0f, 10.0f};
     float y[2];
     L::q_target(2, r, d, vt, 100.0f, 0.9f, y);
-    CHECK(y[0] == doctest::Approx(109.0f));  // 100 * 1 + 0.9 * 10
+    CHECK(y[0] == doctest::Approx(109.0f));   // 100 * 1 + 0.9 * 10
     CHECK(y[1] == doctest::Approx(-200.0f));  // terminal: no bootstrap
   }
 
@@ -44,14 +44,15 @@ TEST_SUITE("unit") {
     const float mean[] = {1, -2}, log_std[] = {0, -1};
     float glp[2], gq1[2], gq2[2], gm[2] = {0, 0}, gs[2] = {0, 0};
     // mean(0.5 - 2, -1 - 1) = -1.75; reg = 1e-3 * (1 + 4) / 2 + 1e-3 * (0 + 1) / 2 = 3e-3
-    const float loss = L::policy(2, 1, lp, q1, q2, mean, log_std, 1e-3f, 1e-3f, glp, gq1, gq2, gm, gs);
+    const float loss =
+        L::policy(2, 1, lp, q1, q2, mean, log_std, 1e-3f, 1e-3f, glp, gq1, gq2, gm, gs);
     CHECK(loss == doctest::Approx(-1.747f));
     CHECK(glp[0] == doctest::Approx(0.5f));
     CHECK(gq1[0] == doctest::Approx(-0.5f));  // row 0: Q1 is the min
     CHECK(gq2[0] == 0.0f);
     CHECK(gq1[1] == 0.0f);  // row 1: Q2 is the min
     CHECK(gq2[1] == doctest::Approx(-0.5f));
-    CHECK(gm[0] == doctest::Approx(1e-3f));   // 2 * 1e-3 * mu / count
+    CHECK(gm[0] == doctest::Approx(1e-3f));  // 2 * 1e-3 * mu / count
     CHECK(gm[1] == doctest::Approx(-2e-3f));
     CHECK(gs[1] == doctest::Approx(-1e-3f));
   }
@@ -90,7 +91,8 @@ TEST_SUITE("unit") {
     CHECK(mu[0] == doctest::Approx(0.2f));
     CHECK(var[0] == doctest::Approx(std::log(2.0f)));
     CHECK(loss == doctest::Approx(-1.183351f).epsilon(1e-5));
-    // d/dmu = -10 (e - mu) / var = -4.32809;  d/dhead_var = 10 (-(e-mu)^2 / (2 var^2) + 1/(2 var)) sigmoid(0)
+    // d/dmu = -10 (e - mu) / var = -4.32809;  d/dhead_var = 10 (-(e-mu)^2 / (2 var^2) + 1/(2 var))
+    // sigmoid(0)
     CHECK(g[0] == doctest::Approx(-4.32809f).epsilon(1e-5));
     CHECK(g[1] == doctest::Approx(3.13843f).epsilon(1e-5));
   }
@@ -109,7 +111,8 @@ TEST_SUITE("unit") {
     CHECK(mu_t == doctest::Approx(1.4f / 3.0f).epsilon(1e-5));
   }
 
-  TEST_CASE("loss fixture: PEARL posterior backward against the hand formula and finite differences") {
+  TEST_CASE(
+      "loss fixture: PEARL posterior backward against the hand formula and finite differences") {
     float var_rows[2], mu_t, var_t, grad[4];
     L::pog_posterior(1, 2, 1, kPearlOut, var_rows, &mu_t, &var_t);
     // f = 2 mu_t + 3 var_t
@@ -137,7 +140,8 @@ TEST_SUITE("unit") {
     const float mu = 1.4f / 3.0f, var = 1.0f / 3.0f;
     float gmu, gvar;
     // 0.1 * [0.5 log(0.0025 / (1/3)) + (1/3 + mu^2) / 0.005 - 0.5] = 0.1 * 107.27579
-    CHECK(L::kl_to_prior(1, 1, &mu, &var, 0.05f, 0.1f, &gmu, &gvar) == doctest::Approx(10.727579f).epsilon(1e-5));
+    CHECK(L::kl_to_prior(1, 1, &mu, &var, 0.05f, 0.1f, &gmu, &gvar) ==
+          doctest::Approx(10.727579f).epsilon(1e-5));
     CHECK(gmu == doctest::Approx(18.666667f).epsilon(1e-5));  // 0.1 * mu / 0.0025
     CHECK(gvar == doctest::Approx(19.85f).epsilon(1e-5));     // 0.1 * (-0.5 * 3 + 0.5 / 0.0025)
     // at the prior itself the KL and both gradients vanish
@@ -147,12 +151,15 @@ TEST_SUITE("unit") {
     CHECK(gvar == doctest::Approx(0.0f));
   }
 
-  // ---- BRAC (spec 3.5); softplus(0) = ln 2, softplus(1) = 1.3132617, softplus(-1) = 0.3132617 ----
-  TEST_CASE("loss fixture: BRAC KL dual divergence and its gradient through the policy's critic value") {
+  // ---- BRAC (spec 3.5); softplus(0) = ln 2, softplus(1) = 1.3132617, softplus(-1) = 0.3132617
+  // ----
+  TEST_CASE(
+      "loss fixture: BRAC KL dual divergence and its gradient through the policy's critic value") {
     const float cd[] = {0.0f, 1.0f}, cp[] = {0.0f, -1.0f};
     float div[2], grad[2];
     // D_0 = -ln 2 + ln(ln 2) + 1 = -0.0596601; D_1 = -1.3132617 + ln(0.3132617) + 1 = -1.4739780
-    CHECK(L::kl_dual_divergence(2, cd, cp, div, grad) == doctest::Approx(-0.7668191f).epsilon(1e-5));
+    CHECK(L::kl_dual_divergence(2, cd, cp, div, grad) ==
+          doctest::Approx(-0.7668191f).epsilon(1e-5));
     CHECK(div[0] == doctest::Approx(-0.0596601f).epsilon(1e-5));
     CHECK(div[1] == doctest::Approx(-1.4739780f).epsilon(1e-5));
     CHECK(grad[0] == doctest::Approx(0.7213475f).epsilon(1e-5));  // sigmoid(0) / ln 2
@@ -163,13 +170,14 @@ TEST_SUITE("unit") {
     const float cd[] = {0.0f, 1.0f}, cp[] = {0.0f, -1.0f}, ci[] = {0.5f, -2.0f};
     float gd[2], gp[2], gi[2];
     // -mean D = 0.7668191; slopes 0.5 and 2: penalty 5 * mean(0, 1) = 2.5
-    CHECK(L::dual_critic(2, cd, cp, ci, 5.0f, gd, gp, gi) == doctest::Approx(3.2668191f).epsilon(1e-5));
-    CHECK(gd[0] == doctest::Approx(0.25f).epsilon(1e-5));        // sigmoid(c_data) / rows
+    CHECK(L::dual_critic(2, cd, cp, ci, 5.0f, gd, gp, gi) ==
+          doctest::Approx(3.2668191f).epsilon(1e-5));
+    CHECK(gd[0] == doctest::Approx(0.25f).epsilon(1e-5));  // sigmoid(c_data) / rows
     CHECK(gd[1] == doctest::Approx(0.3655293f).epsilon(1e-5));
     CHECK(gp[0] == doctest::Approx(-0.3606738f).epsilon(1e-5));  // -sigmoid(c) / softplus(c) / rows
     CHECK(gp[1] == doctest::Approx(-0.4292600f).epsilon(1e-5));
-    CHECK(gi[0] == 0.0f);                                         // |c| <= 1: no penalty
-    CHECK(gi[1] == doctest::Approx(-5.0f).epsilon(1e-5));        // 5 * 2 * (2 - 1) * (-2 / 2) / rows
+    CHECK(gi[0] == 0.0f);                                  // |c| <= 1: no penalty
+    CHECK(gi[1] == doctest::Approx(-5.0f).epsilon(1e-5));  // 5 * 2 * (2 - 1) * (-2 / 2) / rows
   }
 
   TEST_CASE("loss fixture: true gradient penalty on the action columns of dc/dx") {

@@ -1,11 +1,11 @@
-#include <doctest/doctest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/config/config.hpp"
 #include "engine/core/rng.hpp"
@@ -81,7 +81,8 @@ std::vector<const csro::TaskBuffer*> ptrs(const std::vector<std::unique_ptr<csro
 
 std::map<std::string, std::vector<std::byte>> state_of(const Tiny& t) {
   std::map<std::string, std::vector<std::byte>> out;
-  t.save_state([&](const std::string& name, const std::vector<std::byte>& bytes) { out[name] = bytes; });
+  t.save_state(
+      [&](const std::string& name, const std::vector<std::byte>& bytes) { out[name] = bytes; });
   return out;
 }
 
@@ -165,9 +166,9 @@ TEST_SUITE("unit") {
     REQUIRE(before.count("pearl_encoder.params") == 1);  // saved only for offpearl
     CHECK(state_of(Tiny(tiny_config(), 6)).count("pearl_encoder.params") == 0);
     const auto st = pearl.step(pool, train);
-    CHECK(st.vd_loss == 0.0f);   // no CLUB
+    CHECK(st.vd_loss == 0.0f);  // no CLUB
     CHECK(st.club_loss == 0.0f);
-    CHECK(st.z_loss > 0.0f);     // L_KL
+    CHECK(st.z_loss > 0.0f);  // L_KL
     CHECK(std::isfinite(st.qf_loss));
     const auto after = state_of(pearl);
     CHECK(after.at("pearl_encoder.params") != before.at("pearl_encoder.params"));
@@ -202,7 +203,9 @@ TEST_SUITE("unit") {
     CHECK(differs);  // two posterior samples
   }
 
-  TEST_CASE("brac trainer: dual critic steps and alpha dual ascent - no heap - same bytes on 1 and 2 threads") {
+  TEST_CASE(
+      "brac trainer: dual critic steps and alpha dual ascent - no heap - same bytes on 1 and 2 "
+      "threads") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
     for (const char* algo : {"csro", "offpearl"}) {
@@ -224,7 +227,8 @@ TEST_SUITE("unit") {
           CHECK(std::isfinite(st.divergence));
           CHECK(std::isfinite(st.policy_loss));
           // alpha_var += 1.0 * (D - 0.05), used clipped to [0, alpha_max]
-          CHECK(st.alpha == doctest::Approx(std::clamp(alpha_before + (st.divergence - 0.05f), 0.0f, 2000.0f)));
+          CHECK(st.alpha ==
+                doctest::Approx(std::clamp(alpha_before + (st.divergence - 0.05f), 0.0f, 2000.0f)));
           alpha_before = st.alpha;
         }
         const auto after = state_of(trainer);

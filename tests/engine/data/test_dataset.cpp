@@ -19,9 +19,9 @@
 #include "engine/core/rng.hpp"
 #include "engine/data/dataset.hpp"
 #include "engine/data/hash.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "tests/support/error_text.hpp"
 #include "tests/support/temp_dir.hpp"
-#include "tests/support/alloc_counter.hpp"
 
 using csro::DatasetBuilder;
 using csro::DatasetExpect;
@@ -86,8 +86,10 @@ DatasetExpect point_expect() {
 void reseal(const std::filesystem::path& p) {
   std::string bytes = csro::test::read_bytes(p);
   REQUIRE(bytes.size() > 512);
-  const std::string sha = csro::sha256_hex(std::as_bytes(std::span(bytes.data() + 512, bytes.size() - 512)));
-  std::string seal = "csro dataset seal 1\nsha256 " + sha + "\nbytes " + std::to_string(bytes.size()) + "\n";
+  const std::string sha =
+      csro::sha256_hex(std::as_bytes(std::span(bytes.data() + 512, bytes.size() - 512)));
+  std::string seal =
+      "csro dataset seal 1\nsha256 " + sha + "\nbytes " + std::to_string(bytes.size()) + "\n";
   seal.resize(512, '\0');
   bytes.replace(0, 512, seal);
   csro::test::write_bytes(p, bytes);
@@ -367,7 +369,9 @@ TEST_SUITE("unit") {
     CHECK(e.has("row 3"));
   }
 
-  TEST_CASE("dataset: an array whose header claims more rows than the file stores is refused before allocating") {
+  TEST_CASE(
+      "dataset: an array whose header claims more rows than the file stores is refused before "
+      "allocating") {
     // found by fuzz_dataset (tests/fuzz/regressions/dataset/chunked_2g_rows.h5): 2^31 declared
     // rows, no chunk written, and the loader allocated 16 GiB for a 7.8 KiB file
     csro::test::TempDir dir("ds-huge");
@@ -380,7 +384,8 @@ TEST_SUITE("unit") {
       const hid_t space = H5Screate_simple(2, dims, nullptr);
       const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
       H5Pset_chunk(dcpl, 2, chunk);
-      const hid_t d = H5Dcreate2(f.id(), "observations", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+      const hid_t d =
+          H5Dcreate2(f.id(), "observations", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
       REQUIRE(d >= 0);
       H5Dclose(d);
       H5Pclose(dcpl);
@@ -522,7 +527,8 @@ TEST_SUITE("unit") {
     const auto path = dir / "c.h5";
     // the lowest bit of the first element: the value stays finite and in range, so only the
     // checksum can tell (the silent-corruption cases)
-    for (const char* key : {"observations", "actions", "rewards", "next_observations", "behavior_step"}) {
+    for (const char* key :
+         {"observations", "actions", "rewards", "next_observations", "behavior_step"}) {
       CAPTURE(key);
       point_builder().write(path);
       haddr_t offset = HADDR_UNDEF;
@@ -559,7 +565,8 @@ TEST_SUITE("unit") {
       const hsize_t n = 2;
       const float moved[2] = {0.5f, 0.8660255f};  // the goal, one ulp away
       const hid_t space = H5Screate_simple(1, &n, nullptr);
-      const hid_t a = H5Acreate2(f.id(), "task_params", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t a =
+          H5Acreate2(f.id(), "task_params", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT);
       H5Awrite(a, H5T_NATIVE_FLOAT, moved);
       H5Aclose(a);
       H5Sclose(space);
@@ -573,7 +580,8 @@ TEST_SUITE("unit") {
       REQUIRE(H5Adelete(f.id(), "format_version") >= 0);
       const hid_t scalar = H5Screate(H5S_SCALAR);
       const std::int32_t v1 = 1;
-      const hid_t a = H5Acreate2(f.id(), "format_version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t a =
+          H5Acreate2(f.id(), "format_version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
       H5Awrite(a, H5T_NATIVE_INT32, &v1);
       H5Aclose(a);
       H5Sclose(scalar);

@@ -1,11 +1,11 @@
 // dist::run_units in one process (the MPI paths: tests/integration/test_mpi.cpp): every unit runs
 // once, records come back in unit order, and a failing unit stops the handing out and is rethrown.
-#include <doctest/doctest.h>
-
 #include <atomic>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/thread_pool.hpp"
 #include "engine/dist/work_queue.hpp"
@@ -26,10 +26,11 @@ TEST_SUITE("unit") {
       std::vector<std::atomic<int>> runs(17);
       std::size_t last_done = 0;
       const Job job{.units = runs.size(),
-                    .work = [&](std::size_t u) {
-                      ++runs[u];
-                      return "payload " + std::to_string(u * u);
-                    },
+                    .work =
+                        [&](std::size_t u) {
+                          ++runs[u];
+                          return "payload " + std::to_string(u * u);
+                        },
                     .name = [](std::size_t u) { return "unit " + std::to_string(u); },
                     .on_done = [&](const UnitRecord&, std::size_t done) { last_done = done; }};
       // Reach::all_ranks without mpirun is the one process
@@ -54,10 +55,12 @@ TEST_SUITE("unit") {
     std::vector<int> ran;
     const Job job{.units = 10, .work = [&](std::size_t u) -> std::string {
                     ran.push_back(static_cast<int>(u));
-                    if (u == 4 || u == 6) throw std::runtime_error("unit " + std::to_string(u) + " broke");
+                    if (u == 4 || u == 6)
+                      throw std::runtime_error("unit " + std::to_string(u) + " broke");
                     return {};
                   }};
-    CHECK_THROWS_WITH_AS(run_units(job, pool, Reach::this_process), "unit 4 broke", std::runtime_error);
+    CHECK_THROWS_WITH_AS(run_units(job, pool, Reach::this_process), "unit 4 broke",
+                         std::runtime_error);
     CHECK(ran == std::vector<int>{0, 1, 2, 3, 4});  // unit 5 onwards never handed out
 
     // with 2 workers the lowest failing unit among those that ran is the one rethrown

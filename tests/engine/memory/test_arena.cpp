@@ -1,7 +1,7 @@
-#include <doctest/doctest.h>
-
 #include <cstdint>
 #include <string>
+
+#include <doctest/doctest.h>
 
 #include "engine/memory/arena.hpp"
 #include "engine/memory/views.hpp"
@@ -20,7 +20,8 @@ TEST_SUITE("unit") {
     CHECK(reinterpret_cast<std::uintptr_t>(f) % 64 == 0);
   }
 
-  TEST_CASE("arena: marks release scratch and the space is reused - peak remembers the high water") {
+  TEST_CASE(
+      "arena: marks release scratch and the space is reused - peak remembers the high water") {
     Arena arena("marks", 4096);
     float* persistent = arena.alloc<float>(16, "persistent");
     const std::size_t after_persistent = arena.used();
@@ -69,7 +70,7 @@ TEST_SUITE("unit") {
     CHECK(message.find("too.big") != std::string::npos);
     CHECK(message.find("400") != std::string::npos);  // requested bytes
     CHECK(message.find("256") != std::string::npos);  // capacity
-    CHECK(arena.used() == 128);                        // nothing was taken
+    CHECK(arena.used() == 128);                       // nothing was taken
   }
 
   TEST_CASE("views: compile-time shapes over arena memory - beyond Eigen's fixed-size limit") {

@@ -1,7 +1,7 @@
-#include <doctest/doctest.h>
-
 #include <memory>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/memory/arena.hpp"
 #include "tests/support/alloc_counter.hpp"

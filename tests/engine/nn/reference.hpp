@@ -17,9 +17,12 @@ inline std::vector<double> params_as_double(const nn::MlpCore& net) {
 
 inline double act_double(nn::Act act, double z) {
   switch (act) {
-    case nn::Act::identity: return z;
-    case nn::Act::relu: return z > 0.0 ? z : 0.0;
-    case nn::Act::tanh: return std::tanh(z);
+    case nn::Act::identity:
+      return z;
+    case nn::Act::relu:
+      return z > 0.0 ? z : 0.0;
+    case nn::Act::tanh:
+      return std::tanh(z);
   }
   return z;
 }
@@ -36,7 +39,8 @@ inline std::vector<double> forward_double(const nn::MlpCore& net, const std::vec
     for (int r = 0; r < rows; ++r)
       for (int j = 0; j < s.out; ++j) {
         double z = b[j];
-        for (int i = 0; i < s.in; ++i) z += in[static_cast<std::size_t>(r) * s.in + i] * w[i * s.out + j];
+        for (int i = 0; i < s.in; ++i)
+          z += in[static_cast<std::size_t>(r) * s.in + i] * w[i * s.out + j];
         out[static_cast<std::size_t>(r) * s.out + j] = act_double(s.act, z);
       }
     in.swap(out);

@@ -1,10 +1,10 @@
 // MlpCore::input_gradient_backward (the weight gradient of a loss of dc/dx, for BRAC's true
 // gradient penalty) against central differences of F = sum_k v_k . dc/dx_k.
-#include <doctest/doctest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/nn/mlp.hpp"
 
@@ -14,8 +14,8 @@ using Net = csro::nn::Mlp<csro::nn::Act::identity, 5, 16, 12, 8, 1>;
 constexpr int kRows = 6;
 
 // F = sum_k v_k . (dc/dx)_k, with dc/dx from a forward and backward_input(dy = 1)
-double input_gradient_dot(Net& net, csro::ThreadPool& pool, Net::Tape<kRows>& tape, const std::vector<float>& x,
-                          const std::vector<float>& v) {
+double input_gradient_dot(Net& net, csro::ThreadPool& pool, Net::Tape<kRows>& tape,
+                          const std::vector<float>& x, const std::vector<float>& v) {
   std::vector<float> ones(kRows, 1.0f), gx(x.size());
   net.forward(pool, x.data(), kRows, tape);
   net.backward_input(pool, tape, ones.data(), gx.data());

@@ -1,10 +1,10 @@
 // Mlp basics: a hand-worked forward, the rlkit init, save/load, copy and polyak.
-#include <doctest/doctest.h>
-
 #include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/core/error.hpp"
 #include "engine/nn/mlp.hpp"

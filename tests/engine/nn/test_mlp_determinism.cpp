@@ -1,10 +1,10 @@
 // Mlp hot paths: no heap after set-up, and the same bytes for every thread count and kernel
 // variant; an optimizer checkpoint resumes to the same bytes.
-#include <doctest/doctest.h>
-
 #include <cstring>
 #include <memory>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/nn/mlp.hpp"
 #include "engine/nn/train_step.hpp"
@@ -22,7 +22,7 @@ namespace kernels = csro::kernels;
 // Row count spans several row chunks with a ragged tail; widths span several dW tiles,
 // with ragged ones.
 using Net = csro::nn::Mlp<Act::tanh, 9, 70, 66, 5>;  // dW tiles of 64 and ragged ones
-constexpr int kRows = 70;                             // row chunks of 64 and 6
+constexpr int kRows = 70;                            // row chunks of 64 and 6
 using Step = csro::nn::MseTrainStep<Net, kRows>;
 
 std::vector<float> uniform_vector(Rng& rng, std::size_t n) {
@@ -118,7 +118,8 @@ TEST_SUITE("unit") {
     Step sa(arena, "a.step"), sb(arena, "b.step");
     Rng rng(3, "resume", 0);
     a.init(rng, 0.3f);
-    const auto x = uniform_vector(rng, kRows * Net::kIn), t = uniform_vector(rng, kRows * Net::kOut);
+    const auto x = uniform_vector(rng, kRows * Net::kIn),
+               t = uniform_vector(rng, kRows * Net::kOut);
     for (int i = 0; i < 10; ++i) sa.run(pool, a, x.data(), t.data(), kRows);
     std::vector<std::byte> params, opt;
     a.save_params(params);

@@ -1,10 +1,10 @@
 // Mlp gradients: finite differences of a double-precision re-implementation, gradient
 // accumulation, backward_input, and an Mlp overfitting a tiny regression batch.
-#include <doctest/doctest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include <doctest/doctest.h>
 
 #include "engine/nn/mlp.hpp"
 #include "engine/nn/train_step.hpp"
@@ -53,8 +53,10 @@ void check_gradients(int rows, float out_bound, std::uint64_t seed) {
   Rng rng(seed, "fd", 0);
   net.init(rng, out_bound);
   const auto& core = std::as_const(net).core();
-  const std::vector<float> x = uniform_vector(rng, static_cast<std::size_t>(rows) * Net::kIn, -1.f, 1.f);
-  const std::vector<float> r = uniform_vector(rng, static_cast<std::size_t>(rows) * Net::kOut, -1.f, 1.f);
+  const std::vector<float> x =
+      uniform_vector(rng, static_cast<std::size_t>(rows) * Net::kIn, -1.f, 1.f);
+  const std::vector<float> r =
+      uniform_vector(rng, static_cast<std::size_t>(rows) * Net::kOut, -1.f, 1.f);
 
   // analytic, float
   std::vector<float> dx(x.size());

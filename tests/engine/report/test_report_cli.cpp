@@ -8,10 +8,9 @@
 
 #include <doctest/doctest.h>
 
-#include "tests/support/cli_run.hpp"
-
-#include "tests/support/temp_dir.hpp"
 #include "tests/engine/report/fake_run.hpp"
+#include "tests/support/cli_run.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 

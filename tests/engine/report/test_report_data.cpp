@@ -14,9 +14,9 @@
 #include "engine/report/plots.hpp"
 #include "engine/report/report.hpp"
 #include "engine/report/run_data.hpp"
+#include "tests/engine/report/fake_run.hpp"
 #include "tests/support/error_text.hpp"
 #include "tests/support/temp_dir.hpp"
-#include "tests/engine/report/fake_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace csro::report;
