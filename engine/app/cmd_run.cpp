@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -101,10 +100,10 @@ void print_results_table(const nlohmann::json& r, const fs::path& results_file, 
 void check_dir_is_shared(const fs::path& dir) {
   if (!dist::distributed()) return;
   const fs::path lock_file = dir / DirLock::kFileName;
+  // a lock file holds one line: pid and command
   auto read = [&] {
-    std::ifstream in(lock_file, std::ios::binary);
-    return in ? std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>())
-              : std::string();
+    return fs::exists(lock_file) ? read_text_file(lock_file, 64u << 10, "a csro lock file")
+                                 : std::string();
   };
   const std::string on_root = dist::broadcast(dist::is_root() ? read() : std::string());
   dist::check_on_every_rank([&] {

@@ -4,7 +4,6 @@
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/fatal.hpp"
+#include "engine/core/text_file.hpp"
 
 namespace csro::collect {
 
@@ -159,11 +159,11 @@ bool task_done(const config::Config& cfg, const fs::path& run_dir, int task,
 
 namespace {
 
+// (the size first: a damaged or foreign file of another length is simply rewritten)
 bool file_has_bytes(const fs::path& path, const std::string& bytes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  const std::string found((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return found == bytes;
+  std::error_code ec;
+  return fs::file_size(path, ec) == bytes.size() && !ec &&
+         read_text_file(path, bytes.size(), "collect.csv") == bytes;
 }
 
 std::string row_line(const EvalRow& r) {
