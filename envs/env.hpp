@@ -9,6 +9,7 @@
 #pragma once
 
 #include <concepts>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -47,6 +48,16 @@ struct UniformSource {
 
 template <class... E>
 struct TypeList {};
+
+// The one number the report's latent plot colours a task by, and its axis label: `of` reads the
+// first `reads` values of a task's task_params(). Each robot names its own (envs/robots.hpp).
+struct TaskScalar {
+  std::string_view label;
+  std::size_t reads;
+  double (*of)(std::span<const double> params);
+};
+inline constexpr TaskScalar kFirstTaskParam{"first task parameter", 1,
+                                            [](std::span<const double> p) { return p[0]; }};
 
 template <class E>
 concept Env = std::constructible_from<E, const TaskFamily&> &&

@@ -5,9 +5,17 @@
 //   });
 //
 // One robot keeps its name on every backend (cheetah_vel on box2d, ode and mujoco), so a config
-// switches simulator by env.backend alone. Adding an environment = one line in its backend's
-// envs.hpp. (name, backend) pairs must be unique, and every backend of one name must agree on
-// the sizes (both checked at compile time).
+// switches simulator by env.backend alone. What its backends share (the learner's shape, how the
+// report shows it) is its robot in envs/robots.hpp, the list engine/ reads.
+//
+// Adding a robot: its shared task header (e.g. envs/planar/half_cheetah_vel.hpp) defines a Spec
+// struct (kName, kLatent, kNextObsInContext, kTaskScalar, kContextFigure) and the env class
+// template over a backend's robot that derives from it; add the Spec to RobotList in
+// envs/robots.hpp. Then, for each backend it runs on, a header naming the type (e.g.
+// envs/box2d/half_cheetah_vel.hpp) and one line in that backend's envs.hpp; and a
+// configs/<name>.toml. Checked at compile time: (name, backend) pairs are unique, every backend
+// of one name agrees on the sizes, every env's name is a robot with the env's learner shape, and
+// every robot has an env.
 #pragma once
 
 #include <array>
@@ -18,6 +26,7 @@
 #include "envs/box2d/envs.hpp"
 #include "envs/ode/envs.hpp"
 #include "envs/point_robot/point_robot.hpp"
+#include "envs/robots.hpp"
 #if CSRO_HAVE_MUJOCO
 #include "envs/mujoco/envs.hpp"
 #endif
@@ -48,16 +57,19 @@ using EnvList = detail::Concat<TypeList<PointRobot>, box2d::Envs, ode::Envs, Muj
 struct EnvInfo {
   std::string_view name, backend;
   int obs_dim, act_dim, max_steps, task_param_dim;
+  int latent;  // the learner's shape, as its robot states it (RobotInfo)
+  bool next_obs_in_context;
 };
 
 namespace detail {
 template <class... E>
 constexpr auto infos(TypeList<E...>) {
-  return std::array<EnvInfo, sizeof...(E)>{
-      EnvInfo{E::kName, E::kBackend, E::kObsDim, E::kActDim, E::kMaxSteps, E::kTaskParamDim}...};
+  return std::array<EnvInfo, sizeof...(E)>{EnvInfo{E::kName, E::kBackend, E::kObsDim, E::kActDim,
+                                                   E::kMaxSteps, E::kTaskParamDim, E::kLatent,
+                                                   E::kNextObsInContext}...};
 }
 template <std::size_t N>
-constexpr bool consistent(const std::array<EnvInfo, N>& all) {
+constexpr bool unique_and_same_sizes(const std::array<EnvInfo, N>& all) {
   for (std::size_t i = 0; i < N; ++i)
     for (std::size_t j = i + 1; j < N; ++j) {
       const EnvInfo &a = all[i], &b = all[j];
@@ -69,11 +81,29 @@ constexpr bool consistent(const std::array<EnvInfo, N>& all) {
     }
   return true;
 }
+template <std::size_t N>
+constexpr bool match_robots(const std::array<EnvInfo, N>& all) {
+  for (const EnvInfo& e : all) {
+    const RobotInfo* robot = find_robot(e.name);
+    if (robot == nullptr || robot->latent != e.latent ||
+        robot->next_obs_in_context != e.next_obs_in_context)
+      return false;
+  }
+  for (const RobotInfo& robot : kRobotInfos) {
+    bool built = false;
+    for (const EnvInfo& e : all) built = built || e.name == robot.name;
+    if (!built) return false;
+  }
+  return true;
+}
 }  // namespace detail
 
 inline constexpr auto kEnvInfos = detail::infos(EnvList{});
-static_assert(detail::consistent(kEnvInfos),
+static_assert(detail::unique_and_same_sizes(kEnvInfos),
               "an env is registered twice on one backend, or its backends disagree on sizes");
+static_assert(detail::match_robots(kEnvInfos),
+              "an env's name is not in RobotList (envs/robots.hpp) or its learner shape differs "
+              "from its robot's, or a robot has no env");
 
 // nullptr when there is no such (name, backend).
 constexpr const EnvInfo* find_env(std::string_view name, std::string_view backend) {
@@ -87,17 +117,6 @@ constexpr const EnvInfo* find_env(std::string_view name) {
   for (const auto& info : kEnvInfos)
     if (info.name == name) return &info;
   return nullptr;
-}
-
-// "point_robot, cheetah_vel, ..." (each name once) for error messages.
-inline std::string known_env_names() {
-  std::string out;
-  for (std::size_t i = 0; i < kEnvInfos.size(); ++i) {
-    if (find_env(kEnvInfos[i].name) != &kEnvInfos[i]) continue;
-    if (!out.empty()) out += ", ";
-    out += kEnvInfos[i].name;
-  }
-  return out;
 }
 
 // "\"box2d\", \"ode\"": the backends `name` is built for, for error messages.

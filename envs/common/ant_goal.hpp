@@ -33,10 +33,19 @@
 
 namespace csro::envs {
 
-template <class Robot>
-class AntGoalOn {
- public:
+// What every backend's ant_goal shares (envs/robots.hpp): its config name, the learner's shape
+// (spec 6.1) and how the report shows its tasks.
+struct AntGoalSpec {
   static constexpr std::string_view kName = "ant_goal";
+  static constexpr int kLatent = 20;
+  static constexpr bool kNextObsInContext = false;
+  static constexpr TaskScalar kTaskScalar = kFirstTaskParam;  // the goal's x
+  static constexpr bool kContextFigure = false;
+};
+
+template <class Robot>
+class AntGoalOn : public AntGoalSpec {
+ public:
   static constexpr std::string_view kBackend = Robot::kBackend;
   static constexpr int kObsDim = 29;
   static constexpr int kActDim = 8;

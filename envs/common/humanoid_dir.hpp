@@ -34,10 +34,19 @@
 
 namespace csro::envs {
 
-template <class Robot>
-class HumanoidDirOn {
- public:
+// What every backend's humanoid_dir shares (envs/robots.hpp): its config name, the learner's shape
+// (spec 6.1) and how the report shows its tasks.
+struct HumanoidDirSpec {
   static constexpr std::string_view kName = "humanoid_dir";
+  static constexpr int kLatent = 20;
+  static constexpr bool kNextObsInContext = false;
+  static constexpr TaskScalar kTaskScalar = kFirstTaskParam;  // the direction
+  static constexpr bool kContextFigure = false;
+};
+
+template <class Robot>
+class HumanoidDirOn : public HumanoidDirSpec {
+ public:
   static constexpr std::string_view kBackend = Robot::kBackend;
   static constexpr int kObsDim = 376;
   static constexpr int kActDim = 17;

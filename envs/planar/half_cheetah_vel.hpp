@@ -32,10 +32,19 @@
 
 namespace csro::envs {
 
-template <class Robot>
-class HalfCheetahVelOn {
- public:
+// What every backend's cheetah_vel shares (envs/robots.hpp): its config name, the learner's shape
+// (spec 6.1) and how the report shows its tasks.
+struct CheetahVelSpec {
   static constexpr std::string_view kName = "cheetah_vel";
+  static constexpr int kLatent = 20;
+  static constexpr bool kNextObsInContext = false;
+  static constexpr TaskScalar kTaskScalar = kFirstTaskParam;  // the target velocity
+  static constexpr bool kContextFigure = false;
+};
+
+template <class Robot>
+class HalfCheetahVelOn : public CheetahVelSpec {
+ public:
   static constexpr std::string_view kBackend = Robot::kBackend;
   static constexpr int kObsDim = 20;
   static constexpr int kActDim = 6;

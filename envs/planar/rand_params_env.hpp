@@ -35,12 +35,13 @@
 
 namespace csro::envs {
 
+// Spec (HopperSpec, WalkerSpec below) is what every backend of the robot shares: kName, the
+// model, the healthy range, the learner's shape and how the report shows its tasks.
 template <class Spec, class Robot>
-class RandParamsEnvOn {
+class RandParamsEnvOn : public Spec {
  public:
   static constexpr const ModelSpec& kModel = Spec::kModel;
   static constexpr int kDofs = kModel.dof_count();
-  static constexpr std::string_view kName = Spec::kName;
   static constexpr std::string_view kBackend = Robot::kBackend;
   static constexpr int kObsDim = 2 * kDofs - 1;
   static constexpr int kActDim = kModel.joint_count();
@@ -62,7 +63,7 @@ class RandParamsEnvOn {
   explicit RandParamsEnvOn(const TaskFamily& family, const Options& options = {})
       : robot_(kModel, options) {
     if (family.n_tasks < 1)
-      throw std::invalid_argument(std::string(kName) + ": n_tasks must be at least 1");
+      throw std::invalid_argument(std::string(Spec::kName) + ": n_tasks must be at least 1");
     scales_ = sample_rand_params(kModel, family.n_tasks, family.seed);
     params_.resize(scales_.size() * kTaskParamDim);
     for (std::size_t t = 0; t < scales_.size(); ++t)
@@ -158,6 +159,10 @@ class RandParamsEnvOn {
 struct HopperSpec {
   static constexpr std::string_view kName = "hopper_rand_params";
   static constexpr const ModelSpec& kModel = kHopper;
+  static constexpr int kLatent = 20;
+  static constexpr bool kNextObsInContext = true;
+  static constexpr TaskScalar kTaskScalar = kFirstTaskParam;
+  static constexpr bool kContextFigure = false;
   // rand_param_envs hopper: finite state, |qpos[2:]| and |qvel| < 100, height > 0.7, |rooty| < 0.2
   template <class State>
   static bool healthy(const State& qpos, const State& qvel) noexcept {
@@ -173,6 +178,10 @@ struct HopperSpec {
 struct WalkerSpec {
   static constexpr std::string_view kName = "walker_rand_params";
   static constexpr const ModelSpec& kModel = kWalker;
+  static constexpr int kLatent = 40;
+  static constexpr bool kNextObsInContext = true;
+  static constexpr TaskScalar kTaskScalar = kFirstTaskParam;
+  static constexpr bool kContextFigure = false;
   // rand_param_envs walker2d: 0.8 < height < 2 and -1 < rooty < 1 (no finiteness/bound check)
   template <class State>
   static bool healthy(const State& qpos, const State&) noexcept {

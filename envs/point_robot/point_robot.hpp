@@ -6,6 +6,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <span>
 
 #include "envs/env.hpp"
 
@@ -19,6 +21,13 @@ class PointRobot {
   static constexpr int kActDim = 2;
   static constexpr int kMaxSteps = 20;
   static constexpr int kTaskParamDim = 2;  // the goal (x, y)
+  // the point robot is its own robot description (envs/robots.hpp): no other backend shares it
+  static constexpr int kLatent = 20;
+  static constexpr bool kNextObsInContext = false;
+  static constexpr TaskScalar kTaskScalar{
+      "goal angle atan2(y, x) [rad]", 2,
+      [](std::span<const double> g) { return std::atan2(g[1], g[0]); }};
+  static constexpr bool kContextFigure = true;
   static constexpr int kMaxTasks = 1024;
   static constexpr float kActionBound = 0.1f;  // the raw action box is [-0.1, 0.1]^2
   using Obs = VecF<kObsDim>;
