@@ -26,11 +26,6 @@ class Checks {
       reject("env.n_train_tasks", "train and test tasks do not fit in env.n_tasks",
              fmt::format("n_train_tasks + n_eval_tasks <= n_tasks ({})", e.n_tasks),
              fmt::format("{} + {}", e.n_train_tasks, e.n_eval_tasks));
-    if (!e.name.empty() && (e.name == "point_robot") != (e.backend == "none"))
-      reject("env.backend", fmt::format("backend does not suit env '{}'", e.name),
-             e.name == "point_robot" ? "\"none\" (the point robot needs no physics engine)"
-                                     : "\"box2d\", \"ode\" or \"mujoco\"",
-             quote(e.backend));
     if (!a.mb_replace && a.meta_batch > e.n_train_tasks)
       reject("algo.meta_batch", "meta-batch tasks are drawn without replacement",
              fmt::format("at most env.n_train_tasks ({}) unless algo.mb_replace", e.n_train_tasks),

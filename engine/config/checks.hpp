@@ -1,6 +1,8 @@
 // The checks no single key's range can make, run once every layer is applied: train and test
 // tasks fit the family, the meta-batch fits the training tasks, the checkpoint labels are ones the
-// collection writes, and so on.
+// collection writes, and so on. Which envs and backends exist is not checked here: env.name is a
+// schema choice (the robots of envs/robots.hpp) and the (name, backend) pair is the CLI's check
+// against the env registry.
 #pragma once
 
 #include <map>

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "envs/robots.hpp"
+
 namespace csro::config {
 namespace {
 
@@ -25,6 +27,12 @@ std::string count(const Length& n, std::string_view what) {
 }
 
 }  // namespace
+
+OneOf env_names() {
+  std::vector<std::string> names{""};
+  for (const envs::RobotInfo& robot : envs::kRobotInfos) names.emplace_back(robot.name);
+  return OneOf(std::move(names));
+}
 
 std::string Field::expected() const {
   switch (kind) {

@@ -13,6 +13,7 @@
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace csro::config {
@@ -33,6 +34,7 @@ struct RealRange {
 struct OneOf {
   std::vector<std::string> options;  // empty = any string
   OneOf(std::initializer_list<const char*> list) : options(list.begin(), list.end()) {}
+  explicit OneOf(std::vector<std::string> list) : options(std::move(list)) {}
 };
 struct Length {
   std::size_t min;
@@ -82,8 +84,8 @@ inline constexpr std::int64_t kBig = 1'000'000'000'000;  // "no practical upper 
 // ---- [env]: the task family and the facts of its environment (environments.md 1-2) --------
 
 struct EnvConfig {
-  std::string name = "";          ///< task family: point_robot | cheetah_vel | ... ("" = none yet)
-  std::string backend = "none";   ///< physics engine: box2d | ode | mujoco | none (point robot)
+  std::string name = "";          ///< task family: a robot of envs/robots.hpp ("" = none yet)
+  std::string backend = "none";   ///< physics engine, one the env is built for (envs/registry.hpp)
   int n_tasks = 40;               ///< tasks in the family (env_params.n_tasks)
   int n_train_tasks = 30;         ///< meta-training tasks
   int n_eval_tasks = 10;          ///< meta-test tasks
@@ -97,11 +99,15 @@ struct EnvConfig {
   bool operator==(const EnvConfig&) const = default;
 };
 
+// "" and the name of every robot in envs/robots.hpp (read in schema.cpp, so that this header
+// does not include the envs).
+OneOf env_names();
+
 inline void describe(EnvConfig& c, FieldList& f) {
-  f.add("name", c.name,
-        {"", "point_robot", "cheetah_vel", "ant_goal", "humanoid_dir", "hopper_rand_params",
-         "walker_rand_params"});
-  f.add("backend", c.backend, {"box2d", "ode", "mujoco", "none"});
+  f.add("name", c.name, env_names());
+  // any string here: the CLI checks the (name, backend) pair against the env registry, which
+  // knows the backends each env is built for
+  f.add("backend", c.backend, {});
   f.add("n_tasks", c.n_tasks, {1, 100'000});
   f.add("n_train_tasks", c.n_train_tasks, {1, 100'000});
   f.add("n_eval_tasks", c.n_eval_tasks, {1, 100'000});

@@ -147,6 +147,18 @@ TEST_SUITE("integration") {
     CHECK(e.code == 2);
     CHECK(has(e.err, "env.name"));
     check_one_line_error(e);
+    // an unknown env names the key and the known names; a backend the env is not built for
+    // (the registry's check, no longer a config rule) names the backends it is built for
+    const Run n = run_csro("config show configs/point_robot.toml --set env.name=point-robot");
+    CHECK(n.code == 2);
+    CHECK(has(n.err, "env.name"));
+    CHECK(has(n.err, "\"cheetah_vel\""));
+    check_one_line_error(n);
+    const Run b = run_csro("config show configs/point_robot.toml --set env.backend=box2d");
+    CHECK(b.code == 2);
+    CHECK(has(b.err, "env.backend"));
+    CHECK(has(b.err, "\"none\""));
+    check_one_line_error(b);
     // and the compiled sizes, which only run checked before
     const Run w = run_csro("config show configs/point_robot.toml --set collect.hidden_size=64");
     CHECK(w.code == 2);

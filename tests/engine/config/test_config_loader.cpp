@@ -11,6 +11,7 @@
 #include "engine/config/config.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/fnv.hpp"
+#include "envs/robots.hpp"
 
 namespace fs = std::filesystem;
 using csro::Error;
@@ -215,9 +216,9 @@ TEST_SUITE("unit") {
     CHECK(fe.key == "collect.total_steps");
     CHECK(contains(fe.message, "1_000_000"));  // the hint for integers written as floats
 
-    const fs::path s = dir.write("choice.toml", "[env]\nbackend = \"bullet\"\n");
+    const fs::path s = dir.write("choice.toml", "[env]\nname = \"bullet\"\n");
     const ErrorInfo se = error_of([&] { cfg::load_file(s); });
-    CHECK(contains(se.expected, "\"box2d\""));
+    CHECK(contains(se.expected, "\"cheetah_vel\""));
     CHECK(se.found == "\"bullet\"");
 
     const fs::path t = dir.write("table.toml", "algo = 3\n");
@@ -337,8 +338,44 @@ TEST_SUITE("unit") {
                      cfg::load_file(point, sets({"data.train_epoch=[2200, 5001, 400]"}));
                    }).message,
                    "checkpoint 5000 "));
-    CHECK(error_of([&] { cfg::load_file(point, sets({"env.backend=box2d"})); }).key ==
-          "env.backend");
+    // which backends an env is built for is the env registry's check (the CLI's, see
+    // tests/engine/app/test_cli.cpp), not a config rule
+    CHECK(cfg::load_file(point, sets({"env.backend=box2d"})).env.backend == "box2d");
+  }
+
+  TEST_CASE("config: an unknown env.name is one error naming the key and every known name") {
+    TempDir dir("env-name");
+    const fs::path p = dir.write("nope.toml", "[env]\nname = \"point-robot\"\n");
+    const ErrorInfo e = error_of([&] { cfg::load_file(p); });
+    CHECK(e.file == p.string());
+    CHECK(e.line == 2);
+    CHECK(e.key == "env.name");
+    CHECK(e.found == "\"point-robot\"");
+    for (const csro::envs::RobotInfo& robot : csro::envs::kRobotInfos) {
+      CAPTURE(robot.name);
+      std::string quoted(robot.name);  // (not "\"" + name: g++ 12 warns -Wrestrict on that)
+      quoted.insert(quoted.begin(), '"');
+      quoted.push_back('"');
+      CHECK(contains(e.expected, quoted));
+    }
+    // the same from --set, named as a --set of the file's run
+    const fs::path point = kConfigs / "point_robot.toml";
+    const ErrorInfo s = error_of([&] { cfg::load_file(point, sets({"env.name=point-robot"})); });
+    CHECK(s.file == point.string());
+    CHECK(s.key == "env.name");
+    CHECK(contains(s.message, "--set env.name=point-robot"));
+    CHECK(contains(s.expected, "\"walker_rand_params\""));
+  }
+
+  TEST_CASE("config: each paper config's learner keys are its robot's shape") {
+    for (const char* name : kPaperConfigs) {
+      CAPTURE(name);
+      const cfg::Config c = cfg::load_file(kConfigs / (std::string(name) + ".toml"));
+      const csro::envs::RobotInfo* robot = csro::envs::find_robot(c.env.name);
+      REQUIRE(robot != nullptr);
+      CHECK(c.algo.latent_size == robot->latent);
+      CHECK(c.algo.use_next_obs_in_context == robot->next_obs_in_context);
+    }
   }
 
   TEST_CASE("config: the resolved TOML reloads to the same config and hash") {
