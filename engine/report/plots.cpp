@@ -12,6 +12,7 @@
 
 #include "engine/report/gnuplot.hpp"
 #include "engine/report/pca.hpp"
+#include "envs/robots.hpp"
 
 namespace csro::report {
 namespace {
@@ -324,15 +325,17 @@ Figure context_figure(const std::vector<const Group*>& groups) {
 }
 
 double task_colour(const std::string& env, int task, const std::vector<double>& params) {
-  if (env == "point_robot" && params.size() >= 2) return std::atan2(params[1], params[0]);
-  if (!params.empty()) return params[0];
-  return task;
+  if (params.empty()) return task;
+  // a run of an env this build does not know, or too few parameters: the first parameter
+  const envs::RobotInfo* robot = envs::find_robot(env);
+  const bool own = robot != nullptr && params.size() >= robot->task_scalar.reads;
+  return (own ? robot->task_scalar : envs::kFirstTaskParam).of(params);
 }
 
 std::string task_colour_label(const std::string& env, bool have_params) {
   if (!have_params) return "test task index";
-  if (env == "point_robot") return "goal angle atan2(y, x) [rad]";
-  return "first task parameter";
+  const envs::RobotInfo* robot = envs::find_robot(env);
+  return std::string((robot != nullptr ? robot->task_scalar : envs::kFirstTaskParam).label);
 }
 
 Figure latent_figure(const std::string& env, const std::vector<const Group*>& groups) {

@@ -31,13 +31,15 @@ Figure curves_figure(const std::string& env, const std::vector<const Group*>& gr
 // Offline against np_online over training, one panel per algo: the seed's Figure 7.
 Figure shift_figure(const std::string& env, const std::vector<const Group*>& groups);
 
-// Point robot only: per algo (lowest seed with trajectories.jsonl) the first and the middle test
-// task of trajectories.jsonl: goal, goal semicircle, random and policy context, evaluation
-// trajectory, equal axes: the seed's Figure 8. Returns an empty stem when no group has traces.
+// For a robot with RobotInfo::context_figure (the point robot): per algo (lowest seed with
+// trajectories.jsonl) the first and the middle test task of trajectories.jsonl: goal, goal
+// semicircle, random and policy context, evaluation trajectory, equal axes: the seed's Figure 8.
+// Returns an empty stem when no group has traces.
 Figure context_figure(const std::vector<const Group*>& groups);
 
-// The colour of a test task in the latent plot: the goal angle atan2(y, x) for the point robot,
-// else the first task parameter, else (no task_params in the run) the task index.
+// The colour of a test task in the latent plot: the robot's task scalar (RobotInfo::task_scalar,
+// e.g. the point robot's goal angle atan2(y, x)), the first task parameter for an env this build
+// does not know, or the task index when the run has no task_params.
 double task_colour(const std::string& env, int task, const std::vector<double>& params);
 std::string task_colour_label(const std::string& env, bool have_params);
 

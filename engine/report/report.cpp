@@ -20,6 +20,7 @@
 #include "engine/core/dir_lock.hpp"
 #include "engine/core/error.hpp"
 #include "engine/report/aggregate.hpp"
+#include "envs/robots.hpp"
 
 extern char** environ;
 
@@ -145,7 +146,7 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
   std::vector<Figure> mine;
   mine.push_back(curves_figure(env, groups));
   mine.push_back(shift_figure(env, groups));
-  if (env == "point_robot") {
+  if (const envs::RobotInfo* robot = envs::find_robot(env); robot && robot->context_figure) {
     Figure c = context_figure(groups);
     if (!c.stem.empty())
       mine.push_back(std::move(c));
