@@ -3,6 +3,8 @@
 #include <bit>
 #include <cmath>
 
+#include "engine/core/bytes.hpp"
+
 namespace csro {
 namespace {
 
@@ -137,6 +139,31 @@ double det_log(double x) noexcept {
   double poly = 1.0 / 23.0;
   for (int k = 21; k >= 1; k -= 2) poly = poly * s2 + 1.0 / k;
   return 2.0 * s * poly + e * 0.6931471805599453;
+}
+
+void append_rng_state(ByteWriter& out, const Rng::State& s) {
+  out.put(s.key[0]);
+  out.put(s.key[1]);
+  out.put(s.block);
+  out.put(s.index);
+  for (std::uint32_t w : s.buffer) out.put(w);
+  out.put(s.used);
+  out.put(s.has_spare);
+  out.put(s.spare_normal);
+}
+
+Rng::State read_rng_state(ByteReader& in) {
+  in.require(kRngStateBytes);
+  Rng::State s{};
+  s.key[0] = in.get<std::uint32_t>();
+  s.key[1] = in.get<std::uint32_t>();
+  s.block = in.get<std::uint64_t>();
+  s.index = in.get<std::uint64_t>();
+  for (std::uint32_t& w : s.buffer) w = in.get<std::uint32_t>();
+  s.used = in.get<std::uint32_t>();
+  s.has_spare = in.get<std::uint32_t>();
+  s.spare_normal = in.get<float>();
+  return s;
 }
 
 }  // namespace csro

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -61,6 +62,16 @@ class Rng {
  private:
   State s_;
 };
+
+class ByteWriter;
+class ByteReader;
+
+// An Rng::State in a binary file: its fields in declaration order, each little-endian, without
+// the struct's padding bytes (the same state gives the same bytes).
+inline constexpr std::size_t kRngStateBytes = 2 * 4 + 2 * 8 + 4 * 4 + 4 + 4 + 4;
+void append_rng_state(ByteWriter& out, const Rng::State& s);
+// Reads kRngStateBytes written by append_rng_state (csro::Error from `in` when fewer are left).
+Rng::State read_rng_state(ByteReader& in);
 
 // Natural log in double precision from +, *, / only, so it is the same on every libm.
 double det_log(double x) noexcept;

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -30,24 +31,11 @@ constexpr std::size_t kChecksumBytes = 8;
   throw Error(std::move(info));
 }
 
-// appends raw bytes (resize + memcpy: GCC 12 misreports vector<std::byte>::insert)
-void append_raw(std::vector<std::byte>& out, const void* p, std::size_t n) {
-  if (n == 0) return;
-  const std::size_t at = out.size();
-  out.resize(at + n);
-  std::memcpy(out.data() + at, p, n);
-}
-
+// a u32 or u64 field of the fixed header or the trailing checksum
 template <class T>
-void append_pod(std::vector<std::byte>& out, T value) {
-  append_raw(out, &value, sizeof(T));
-}
-
-template <class T>
-T load_pod(const std::vector<std::byte>& image, std::size_t offset) {
-  T value;
-  std::memcpy(&value, image.data() + offset, sizeof(T));
-  return value;
+T field_at(std::span<const std::byte> image, std::size_t offset, const std::string& origin) {
+  ByteReader r(image.subspan(offset, sizeof(T)), origin, "header");
+  return r.get<T>();
 }
 
 std::vector<std::byte> read_whole_file(const std::filesystem::path& path) {
@@ -77,17 +65,6 @@ std::vector<std::byte> read_whole_file(const std::filesystem::path& path) {
 
 }  // namespace
 
-// ---- SectionWriter ---------------------------------------------------------------------------
-
-void SectionWriter::append(const void* p, std::size_t n) {
-  append_raw(bytes_, p, n);
-}
-
-void SectionWriter::put_string(std::string_view s) {
-  put(static_cast<std::uint32_t>(s.size()));
-  append(s.data(), s.size());
-}
-
 // ---- CheckpointWriter ------------------------------------------------------------------------
 
 CheckpointWriter::CheckpointWriter(std::string config_hash) : config_hash_(std::move(config_hash)) {
@@ -102,32 +79,30 @@ void CheckpointWriter::add(std::string_view name, std::span<const std::byte> pay
   for (const Section& s : sections_) {
     if (s.name == name) fail("checkpoint", "duplicate section", std::string(name));
   }
-  Section s{std::string(name), {}};
-  append_raw(s.payload, payload.data(), payload.size());
-  sections_.push_back(std::move(s));
+  ByteWriter copy;
+  copy.put_bytes(payload);
+  sections_.push_back({std::string(name), std::move(copy).release()});
 }
 
 std::vector<std::byte> CheckpointWriter::serialize() const {
   std::size_t total = kFixedHeader + 4 + config_hash_.size() + kChecksumBytes;
   for (const Section& s : sections_) total += 4 + s.name.size() + 8 + s.payload.size();
 
-  std::vector<std::byte> out;
+  ByteWriter out;
   out.reserve(total);
-  append_raw(out, kCheckpointMagic, sizeof kCheckpointMagic);
-  append_pod(out, kCheckpointVersion);
-  append_pod(out, static_cast<std::uint32_t>(sections_.size()));
-  append_pod(out, static_cast<std::uint64_t>(total));
-  append_pod(out, static_cast<std::uint32_t>(config_hash_.size()));
-  append_raw(out, config_hash_.data(), config_hash_.size());
+  out.put_chars({kCheckpointMagic, sizeof kCheckpointMagic});
+  out.put(kCheckpointVersion);
+  out.put(static_cast<std::uint32_t>(sections_.size()));
+  out.put(static_cast<std::uint64_t>(total));
+  out.put_string(config_hash_);
   for (const Section& s : sections_) {
-    append_pod(out, static_cast<std::uint32_t>(s.name.size()));
-    append_raw(out, s.name.data(), s.name.size());
-    append_pod(out, static_cast<std::uint64_t>(s.payload.size()));
-    append_raw(out, s.payload.data(), s.payload.size());
+    out.put_string(s.name);
+    out.put(static_cast<std::uint64_t>(s.payload.size()));
+    out.put_bytes(s.payload);
   }
-  append_pod(out, fnv1a64(out));
+  out.put(fnv1a64(out.bytes()));
   CSRO_ASSERT(out.size() == total);
-  return out;
+  return std::move(out).release();
 }
 
 void CheckpointWriter::write(const std::filesystem::path& path) const {
@@ -160,19 +135,19 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
     fail(origin, "truncated", {}, fmt::format("at least {} bytes", kFixedHeader + 4 + 8),
          fmt::format("{}", size));
   }
-  const auto version = load_pod<std::uint32_t>(image, 8);
+  const auto version = field_at<std::uint32_t>(image, 8, origin);
   if (version != kCheckpointVersion) {
     fail(origin, "unsupported checkpoint format version", {},
          fmt::format("version {}", kCheckpointVersion), fmt::format("version {}", version));
   }
-  const auto count = load_pod<std::uint32_t>(image, 12);
-  const auto total = load_pod<std::uint64_t>(image, 16);
+  const auto count = field_at<std::uint32_t>(image, 12, origin);
+  const auto total = field_at<std::uint64_t>(image, 16, origin);
   if (size != total) {
     // a cut file and a damaged length field look alike; the checksum (over the file as it is)
     // tells whether the header alone is wrong
     const bool sum_ok =
         size >= kFixedHeader + kChecksumBytes &&
-        load_pod<std::uint64_t>(image, size - kChecksumBytes) ==
+        field_at<std::uint64_t>(image, size - kChecksumBytes, origin) ==
             fnv1a64(std::span<const std::byte>(image.data(), size - kChecksumBytes));
     if (sum_ok)
       fail(origin,
@@ -189,7 +164,7 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
                              kFixedHeader + 4 + kChecksumBytes));
   }
   const std::size_t body = size - kChecksumBytes;
-  const auto stored = load_pod<std::uint64_t>(image, body);
+  const auto stored = field_at<std::uint64_t>(image, body, origin);
   const std::uint64_t computed = fnv1a64(std::span<const std::byte>(image.data(), body));
   if (stored != computed) {
     fail(origin, "checksum mismatch: file is corrupt", {}, fmt::format("FNV-1a {:016x}", computed),
@@ -197,47 +172,31 @@ Checkpoint Checkpoint::parse(std::vector<std::byte> image, const std::string& or
   }
 
   // the checksum holds, so a layout error below means a writer bug, not disk damage; still check
-  std::size_t pos = kFixedHeader;
-  auto need = [&](std::size_t n, const char* what) {
-    if (n > body - pos) {
-      fail(origin, fmt::format("malformed: {} at offset {} needs {} bytes, {} left", what, pos, n,
-                               body - pos));
-    }
-  };
+  ByteReader r(std::span<const std::byte>(image).first(body), origin, "checkpoint layout");
+  std::byte header[kFixedHeader];
+  r.get_bytes(header);
   Checkpoint c;
   c.origin_ = origin;
   c.version_ = version;
-  need(4, "config hash length");
-  const auto hash_len = load_pod<std::uint32_t>(image, pos);
-  pos += 4;
-  need(hash_len, "config hash");
-  c.config_hash_.assign(reinterpret_cast<const char*>(image.data() + pos), hash_len);
-  pos += hash_len;
+  c.config_hash_ = r.get_string();
   // the count comes from the file: each section takes at least 12 bytes (name and payload
   // lengths), so a count the body cannot hold is refused before reserve() asks for up to
   // 2^32 entries (found by tests/fuzz, fuzz_checkpoint)
-  if (count > (body - pos) / 12) {
-    fail(origin,
-         fmt::format("malformed: {} sections cannot fit in the {} bytes left", count, body - pos));
+  if (count > r.remaining() / 12) {
+    fail(origin, fmt::format("malformed: {} sections cannot fit in the {} bytes left", count,
+                             r.remaining()));
   }
   c.entries_.reserve(count);
   for (std::uint32_t i = 0; i < count; ++i) {
-    need(4, "section name length");
-    const auto name_len = load_pod<std::uint32_t>(image, pos);
-    pos += 4;
-    need(name_len, "section name");
-    std::string name(reinterpret_cast<const char*>(image.data() + pos), name_len);
-    pos += name_len;
-    need(8, "section length");
-    const auto payload = load_pod<std::uint64_t>(image, pos);
-    pos += 8;
-    need(payload, "section payload");
-    c.entries_.push_back({std::move(name), pos, static_cast<std::size_t>(payload)});
-    pos += payload;
+    std::string name = r.get_string();
+    const auto payload = static_cast<std::size_t>(r.get<std::uint64_t>());
+    const std::span<const std::byte> view = r.get_view(payload);
+    c.entries_.push_back(
+        {std::move(name), static_cast<std::size_t>(view.data() - image.data()), payload});
   }
-  if (pos != body) {
+  if (r.remaining() != 0) {
     fail(origin,
-         fmt::format("malformed: {} unaccounted bytes after {} sections", body - pos, count));
+         fmt::format("malformed: {} unaccounted bytes after {} sections", r.remaining(), count));
   }
   if (!expected_config_hash.empty() && c.config_hash_ != expected_config_hash) {
     fail(origin,
@@ -276,36 +235,6 @@ std::span<const std::byte> Checkpoint::section(std::string_view name) const {
 
 SectionReader Checkpoint::reader(std::string_view name) const {
   return SectionReader(section(name), origin_, std::string(name));
-}
-
-// ---- SectionReader ---------------------------------------------------------------------------
-
-void SectionReader::take(void* out, std::size_t n) {
-  if (n > bytes_.size() - pos_) {
-    fail(origin_, fmt::format("section too short: reading {} bytes at offset {}", n, pos_),
-         section_, fmt::format("at least {} bytes", pos_ + n), fmt::format("{}", bytes_.size()));
-  }
-  if (n > 0) std::memcpy(out, bytes_.data() + pos_, n);
-  pos_ += n;
-}
-
-std::string SectionReader::get_string() {
-  const auto n = get<std::uint32_t>();
-  // the length comes from the file: check it against the section before allocating, or a
-  // mis-laid section asks for up to 4 GiB (found by tests/fuzz, fuzz_checkpoint)
-  if (n > remaining()) take(nullptr, n);  // throws "section too short"
-  std::string s(n, '\0');
-  take(s.data(), n);
-  return s;
-}
-
-void SectionReader::finish() const {
-  if (pos_ != bytes_.size()) {
-    fail(origin_,
-         fmt::format("{} bytes left unread: reader and writer disagree on the layout",
-                     bytes_.size() - pos_),
-         section_, fmt::format("{} bytes", pos_), fmt::format("{}", bytes_.size()));
-  }
 }
 
 }  // namespace csro

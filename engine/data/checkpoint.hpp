@@ -24,55 +24,30 @@
 //   SectionReader r = c.reader("policy");                 // throws on a missing section
 //   auto step = r.get<std::int64_t>();  r.get_array(std::span<float>(params, n));  r.finish();
 //
-// Sections hold bytes only; SectionWriter/SectionReader serialise arithmetic values field by
-// field, so struct padding never reaches the file and the same state gives the same bytes.
+// Sections hold bytes only; SectionWriter/SectionReader are core/bytes.hpp's ByteWriter/ByteReader,
+// which serialise arithmetic values field by field (no struct padding in the file).
 #pragma once
 
-#include <bit>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <initializer_list>
 #include <span>
 #include <string>
 #include <string_view>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
-namespace csro {
+#include "engine/core/bytes.hpp"
 
-static_assert(std::endian::native == std::endian::little,
-              "checkpoints are little-endian; a big-endian port needs byte swaps here");
+namespace csro {
 
 inline constexpr char kCheckpointMagic[8] = {'C', 'S', 'R', 'O', 'C', 'K', 'P', 'T'};
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 inline constexpr std::size_t kCheckpointMaxName = 255;
 
-// Appends arithmetic values and arrays of them to a byte buffer (one section's payload).
-class SectionWriter {
- public:
-  template <class T>
-  void put(T value) {
-    static_assert(std::is_arithmetic_v<T>, "serialise structs field by field");
-    append(&value, sizeof(T));
-  }
-  template <class T>
-  void put_array(std::span<const T> values) {
-    static_assert(std::is_arithmetic_v<T>, "serialise structs field by field");
-    append(values.data(), values.size_bytes());
-  }
-  void put_bytes(std::span<const std::byte> bytes) { append(bytes.data(), bytes.size()); }
-  // A string as u32 length + bytes.
-  void put_string(std::string_view s);
-
-  std::span<const std::byte> bytes() const noexcept { return bytes_; }
-
- private:
-  void append(const void* p, std::size_t n);
-  std::vector<std::byte> bytes_;
-};
+// A section's payload is written and read with the engine's one byte serialiser.
+using SectionWriter = ByteWriter;
+using SectionReader = ByteReader;
 
 // Builds a checkpoint in memory; write() stores it atomically.
 class CheckpointWriter {
@@ -96,8 +71,6 @@ class CheckpointWriter {
   std::string config_hash_;
   std::vector<Section> sections_;
 };
-
-class SectionReader;
 
 // A validated checkpoint held in memory.
 class Checkpoint {
@@ -134,41 +107,6 @@ class Checkpoint {
   std::uint32_t version_ = 0;
   std::vector<std::byte> image_;
   std::vector<Entry> entries_;
-};
-
-// Reads back what a SectionWriter wrote, bounds-checked: running past the end throws csro::Error
-// naming the file, the section, the offset and the sizes.
-class SectionReader {
- public:
-  SectionReader(std::span<const std::byte> bytes, std::string origin, std::string section)
-      : bytes_(bytes), origin_(std::move(origin)), section_(std::move(section)) {}
-
-  template <class T>
-  T get() {
-    static_assert(std::is_arithmetic_v<T>, "serialise structs field by field");
-    T value;
-    take(&value, sizeof(T));
-    return value;
-  }
-  template <class T>
-  void get_array(std::span<T> out) {
-    static_assert(std::is_arithmetic_v<T>, "serialise structs field by field");
-    take(out.data(), out.size_bytes());
-  }
-  void get_bytes(std::span<std::byte> out) { take(out.data(), out.size()); }
-  std::string get_string();
-
-  std::size_t remaining() const noexcept { return bytes_.size() - pos_; }
-  // Throws if bytes are left unread (the reader and the writer disagree on the layout).
-  void finish() const;
-
- private:
-  void take(void* out, std::size_t n);
-
-  std::span<const std::byte> bytes_;
-  std::size_t pos_ = 0;
-  std::string origin_;
-  std::string section_;
 };
 
 }  // namespace csro

@@ -44,16 +44,6 @@ std::string alloc_name(std::string_view net, std::string_view part, int index = 
   return s;
 }
 
-template <class T>
-void put(std::vector<std::byte>& out, const T& value) {
-  const auto* p = reinterpret_cast<const std::byte*>(&value);
-  out.insert(out.end(), p, p + sizeof(T));
-}
-void put_floats(std::vector<std::byte>& out, const float* p, std::size_t n) {
-  const auto* b = reinterpret_cast<const std::byte*>(p);
-  out.insert(out.end(), b, b + n * sizeof(float));
-}
-
 }  // namespace
 
 // ---- tape -------------------------------------------------------------------------------------
@@ -356,111 +346,91 @@ std::size_t MlpCore::unpadded_floats() const noexcept {
   return n;
 }
 
-void MlpCore::require_bytes(std::span<const std::byte> in, std::size_t pos, std::size_t bytes,
-                            std::string_view source) const {
-  if (in.size() - pos >= bytes) return;
-  ErrorInfo e;
-  e.file = std::string(source);
-  e.key = name_;
-  e.expected = std::to_string(pos + bytes) + " bytes";
-  e.found = std::to_string(in.size()) + " bytes";
-  e.message = "truncated";
-  throw Error(std::move(e));
-}
-
-void MlpCore::write_header(std::vector<std::byte>& out, const char (&tag)[9]) const {
-  const auto* t = reinterpret_cast<const std::byte*>(tag);
-  out.insert(out.end(), t, t + 8);
-  put(out, kFormatVersion);
-  put(out, static_cast<std::uint32_t>(count_));
+void MlpCore::write_header(ByteWriter& out, const char (&tag)[9]) const {
+  out.put_chars({tag, 8});
+  out.put(kFormatVersion);
+  out.put(static_cast<std::uint32_t>(count_));
   for (int l = 0; l < count_; ++l) {
-    put(out, static_cast<std::uint32_t>(layer_[l].shape.in));
-    put(out, static_cast<std::uint32_t>(layer_[l].shape.out));
+    out.put(static_cast<std::uint32_t>(layer_[l].shape.in));
+    out.put(static_cast<std::uint32_t>(layer_[l].shape.out));
   }
 }
 
-std::size_t MlpCore::read_header(std::span<const std::byte> in, std::string_view source,
-                                 const char (&tag)[9]) const {
+void MlpCore::read_header(ByteReader& in, const char (&tag)[9]) const {
   auto fail = [&](std::string key, std::string expected, std::string found) {
     ErrorInfo e;
-    e.file = std::string(source);
+    e.file = in.origin();
     e.key = std::move(key);
     e.expected = std::move(expected);
     e.found = std::move(found);
     throw Error(std::move(e));
   };
-  std::size_t pos = 0;
-  auto get_u32 = [&] {
-    require_bytes(in, pos, 4, source);
-    std::uint32_t v;
-    std::memcpy(&v, in.data() + pos, 4);
-    pos += 4;
-    return v;
-  };
-  require_bytes(in, pos, 8, source);
-  if (std::memcmp(in.data(), tag, 8) != 0)
-    fail(name_, std::string("section '") + tag + "'",
-         "'" + std::string(reinterpret_cast<const char*>(in.data()), 8) + "'");
-  pos = 8;
-  const std::uint32_t version = get_u32();
+  char got[8];
+  in.get_bytes(std::as_writable_bytes(std::span(got)));
+  if (std::memcmp(got, tag, 8) != 0)
+    fail(name_, std::string("section '") + tag + "'", "'" + std::string(got, 8) + "'");
+  const auto version = in.get<std::uint32_t>();
   if (version != kFormatVersion)
     fail(name_, "format version " + std::to_string(kFormatVersion), std::to_string(version));
-  const std::uint32_t layers = get_u32();
+  const auto layers = in.get<std::uint32_t>();
   if (layers != static_cast<std::uint32_t>(count_))
     fail(name_, std::to_string(count_) + " layers", std::to_string(layers) + " layers");
   for (int l = 0; l < count_; ++l) {
-    const std::uint32_t lin = get_u32();
-    const std::uint32_t lout = get_u32();
+    const auto lin = in.get<std::uint32_t>();
+    const auto lout = in.get<std::uint32_t>();
     const auto ein = static_cast<std::uint32_t>(layer_[l].shape.in);
     const auto eout = static_cast<std::uint32_t>(layer_[l].shape.out);
     if (lin != ein || lout != eout)
       fail(layer_key(l), shape_text(ein, eout), shape_text(lin, lout));
   }
-  return pos;
 }
 
 void MlpCore::save_params(std::vector<std::byte>& out) const {
-  write_header(out, "csro.mlp");
+  ByteWriter w(std::move(out));  // appends to what `out` holds
+  write_header(w, "csro.mlp");
   for (int l = 0; l < count_; ++l) {
     const Layer& L = layer_[l];
-    put_floats(out, params_ + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out);
-    put_floats(out, params_ + L.b, static_cast<std::size_t>(L.shape.out));
+    w.put_array(
+        std::span<const float>(params_ + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out));
+    w.put_array(std::span<const float>(params_ + L.b, static_cast<std::size_t>(L.shape.out)));
   }
+  out = std::move(w).release();
 }
 
 std::size_t MlpCore::load_params(std::span<const std::byte> in, std::string_view source) {
-  std::size_t pos = read_header(in, source, "csro.mlp");
-  require_bytes(in, pos, unpadded_floats() * sizeof(float), source);
+  ByteReader r(in, std::string(source), name_);
+  read_header(r, "csro.mlp");
+  r.require(unpadded_floats() * sizeof(float));  // all there before anything changes
   for (int l = 0; l < count_; ++l) {
     const Layer& L = layer_[l];
-    const std::size_t nw = static_cast<std::size_t>(L.shape.in) * L.shape.out;
-    std::memcpy(params_ + L.w, in.data() + pos, nw * sizeof(float));
-    pos += nw * sizeof(float);
-    std::memcpy(params_ + L.b, in.data() + pos, L.shape.out * sizeof(float));
-    pos += L.shape.out * sizeof(float);
+    r.get_array(
+        std::span<float>(params_ + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out));
+    r.get_array(std::span<float>(params_ + L.b, static_cast<std::size_t>(L.shape.out)));
   }
   mark_params_changed();
-  return pos;
+  return r.offset();
 }
 
 void MlpCore::save_optimizer(std::vector<std::byte>& out) const {
-  write_header(out, "csro.adm");
-  put(out, static_cast<std::int64_t>(step_));
+  ByteWriter w(std::move(out));  // appends to what `out` holds
+  write_header(w, "csro.adm");
+  w.put(static_cast<std::int64_t>(step_));
   for (const float* block : {m_, v_}) {
     for (int l = 0; l < count_; ++l) {
       const Layer& L = layer_[l];
-      put_floats(out, block + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out);
-      put_floats(out, block + L.b, static_cast<std::size_t>(L.shape.out));
+      w.put_array(
+          std::span<const float>(block + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out));
+      w.put_array(std::span<const float>(block + L.b, static_cast<std::size_t>(L.shape.out)));
     }
   }
+  out = std::move(w).release();
 }
 
 std::size_t MlpCore::load_optimizer(std::span<const std::byte> in, std::string_view source) {
-  std::size_t pos = read_header(in, source, "csro.adm");
-  require_bytes(in, pos, sizeof(std::int64_t) + 2 * unpadded_floats() * sizeof(float), source);
-  std::int64_t step;
-  std::memcpy(&step, in.data() + pos, sizeof(step));
-  pos += sizeof(step);
+  ByteReader r(in, std::string(source), name_);
+  read_header(r, "csro.adm");
+  r.require(sizeof(std::int64_t) + 2 * unpadded_floats() * sizeof(float));
+  const auto step = r.get<std::int64_t>();
   if (step < 0) {
     ErrorInfo e;
     e.file = std::string(source);
@@ -473,14 +443,12 @@ std::size_t MlpCore::load_optimizer(std::span<const std::byte> in, std::string_v
   for (float* block : {m_, v_}) {
     for (int l = 0; l < count_; ++l) {
       const Layer& L = layer_[l];
-      const std::size_t nw = static_cast<std::size_t>(L.shape.in) * L.shape.out;
-      std::memcpy(block + L.w, in.data() + pos, nw * sizeof(float));
-      pos += nw * sizeof(float);
-      std::memcpy(block + L.b, in.data() + pos, L.shape.out * sizeof(float));
-      pos += L.shape.out * sizeof(float);
+      r.get_array(
+          std::span<float>(block + L.w, static_cast<std::size_t>(L.shape.in) * L.shape.out));
+      r.get_array(std::span<float>(block + L.b, static_cast<std::size_t>(L.shape.out)));
     }
   }
-  return pos;
+  return r.offset();
 }
 
 }  // namespace csro::nn

@@ -33,6 +33,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/core/bytes.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/memory/arena.hpp"
@@ -162,7 +163,7 @@ class MlpCore {
   // float, as torch's soft_update: target * (1.0 - tau) + source * tau (spec 3.10).
   void polyak_update(ThreadPool& pool, const MlpCore& source, double tau) noexcept;
 
-  // Serialisation (little-endian host floats; a set-up path, allocates):
+  // Serialisation (core/bytes.hpp: little-endian, field by field; a set-up path, allocates):
   //   params:    "csro.mlp" u32 version u32 layers {u32 in, u32 out}* then per layer W, b
   //   optimizer: "csro.adm" u32 version u32 layers {u32 in, u32 out}* i64 step, then per layer
   //              m_W, m_b, then per layer v_W, v_b
@@ -213,11 +214,8 @@ class MlpCore {
   void refresh_wt(int l) noexcept;
   std::string layer_key(int l) const;
   std::size_t unpadded_floats() const noexcept;
-  void require_bytes(std::span<const std::byte> in, std::size_t pos, std::size_t bytes,
-                     std::string_view source) const;
-  std::size_t read_header(std::span<const std::byte> in, std::string_view source,
-                          const char (&tag)[9]) const;
-  void write_header(std::vector<std::byte>& out, const char (&tag)[9]) const;
+  void read_header(ByteReader& in, const char (&tag)[9]) const;
+  void write_header(ByteWriter& out, const char (&tag)[9]) const;
 
   std::string name_;
   int count_ = 0;

@@ -1,10 +1,14 @@
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <set>
 #include <vector>
 
 #include <doctest/doctest.h>
 
+#include "engine/core/bytes.hpp"
+#include "engine/core/error.hpp"
 #include "engine/core/rng.hpp"
 
 using csro::Rng;
@@ -110,5 +114,43 @@ TEST_SUITE("unit") {
       CHECK(csro::det_log(x) == doctest::Approx(std::log(x)).epsilon(1e-15));
     }
     CHECK(csro::det_log(1.0) == 0.0);
+  }
+}
+
+TEST_SUITE("unit") {
+  TEST_CASE("rng state bytes: the trainer's field-by-field layout, and a stream that continues") {
+    Rng a(11, "rng.bytes", 2);
+    for (int i = 0; i < 5; ++i) (void)a.next_u32();
+    (void)a.normal();  // leaves a spare normal: every field of the state is in use
+    const Rng::State s = a.state();
+    REQUIRE(s.has_spare == 1);
+
+    csro::ByteWriter w;
+    csro::append_rng_state(w, s);
+    REQUIRE(w.size() == csro::kRngStateBytes);
+    CHECK(csro::kRngStateBytes == 52);
+    // the layout engine/csro/trainer.hpp has written into checkpoints: each field in order
+    std::byte expected[csro::kRngStateBytes];
+    std::size_t at = 0;
+    auto put = [&](const auto& v) {
+      REQUIRE(at + sizeof v <= sizeof expected);
+      std::memcpy(expected + at, &v, sizeof v);
+      at += sizeof v;
+    };
+    put(s.key[0]), put(s.key[1]), put(s.block), put(s.index);
+    for (auto word : s.buffer) put(word);
+    put(s.used), put(s.has_spare), put(s.spare_normal);
+    CHECK(at == sizeof expected);
+    CHECK(std::memcmp(w.bytes().data(), expected, sizeof expected) == 0);
+
+    csro::ByteReader r(w.bytes(), "mem", "rng");
+    Rng b(csro::read_rng_state(r));
+    r.finish();
+    for (int i = 0; i < 8; ++i) CHECK(b.next_u32() == a.next_u32());
+    CHECK(b.normal() == a.normal());
+
+    // fewer bytes than a state is an error, not a read past the end
+    csro::ByteReader cut(w.bytes().first(csro::kRngStateBytes - 1), "mem", "rng");
+    CHECK_THROWS_AS((void)csro::read_rng_state(cut), csro::Error);
   }
 }

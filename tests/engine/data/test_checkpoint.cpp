@@ -223,7 +223,7 @@ TEST_SUITE("unit") {
     const auto over = catch_error([&] { (void)rng.get<std::uint64_t>(); });
     CAPTURE(over.text);
     CHECK(over.has("'rng'"));
-    CHECK(over.has("section too short"));
+    CHECK(over.has("too short"));
     auto meta = c.reader("meta");
     (void)meta.get<std::int64_t>();
     const auto unread = catch_error([&] { meta.finish(); });
