@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/core/csv.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/json_text.hpp"
 #include "engine/data/hash.hpp"
@@ -122,32 +123,6 @@ std::string read_text(const fs::path& path, const char* what) {
   return text;
 }
 
-std::vector<std::string_view> split(std::string_view line, char sep) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i)
-    if (i == line.size() || line[i] == sep) {
-      out.push_back(line.substr(start, i - start));
-      start = i + 1;
-    }
-  return out;
-}
-
-// the lines of `text` without their '\n' or "\r\n"
-std::vector<std::string_view> lines_of(std::string_view text) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view l = text.substr(start, end - start);
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-    out.push_back(l);
-    start = end + 1;
-  }
-  return out;
-}
-
 }  // namespace
 
 Results parse_results_json(std::string_view text, const std::string& file) {
@@ -202,16 +177,16 @@ Results parse_results_json(std::string_view text, const std::string& file) {
 }
 
 Curves parse_progress_csv(std::string_view text, const std::string& file) {
-  const std::vector<std::string_view> lines = lines_of(text);
-  if (lines.empty() || lines[0].empty())
+  const CsvTable table = parse_csv(text, file);  // rows of the header's width, or an error
+  if (table.header.empty())
     bad(file, 1, "", fmt::format("a header row naming the columns (with '{}')", kStepsColumn),
         "an empty file");
-  const std::vector<std::string_view> header = split(lines[0], ',');
   auto column = [&](std::string_view name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end())
-      bad(file, 1, std::string(name), "a header row with this column", shown(lines[0]));
-    return static_cast<std::size_t>(it - header.begin());
+    const std::size_t c = table.column(name);
+    if (c == CsvTable::npos)
+      bad(file, table.header_line, std::string(name), "a header row with this column",
+          shown(std::string_view(join_csv_fields(table.header))));
+    return c;
   };
   const std::size_t steps_col = column(kStepsColumn);
   std::array<std::size_t, kNumProtocols> cols{};
@@ -219,20 +194,15 @@ Curves parse_progress_csv(std::string_view text, const std::string& file) {
     cols[static_cast<std::size_t>(p)] = column(kProgressColumns[static_cast<std::size_t>(p)]);
 
   Curves c;
-  for (std::size_t li = 1; li < lines.size(); ++li) {
-    if (lines[li].empty()) continue;
-    const int line = static_cast<int>(li + 1);
-    const std::vector<std::string_view> cells = split(lines[li], ',');
-    if (cells.size() != header.size())
-      bad(file, line, "", fmt::format("{} comma-separated cells, as in the header", header.size()),
-          fmt::format("{}", cells.size()));
+  for (const CsvRow& row : table.rows) {
+    const int line = row.line;
     std::int64_t steps = 0;
-    const std::string_view s = cells[steps_col];
+    const std::string_view s = row.fields[steps_col];
     const auto [sp, sec] = std::from_chars(s.data(), s.data() + s.size(), steps);
     if (sec != std::errc() || sp != s.data() + s.size() || steps < 0)
       bad(file, line, std::string(kStepsColumn), "a non-negative integer", shown(s));
     for (int p = 0; p < kNumProtocols; ++p) {
-      const std::string_view v = cells[cols[static_cast<std::size_t>(p)]];
+      const std::string_view v = row.fields[cols[static_cast<std::size_t>(p)]];
       if (v.empty()) continue;  // an iteration without evaluation
       double x = 0;
       const auto [vp, vec] = std::from_chars(v.data(), v.data() + v.size(), x);
