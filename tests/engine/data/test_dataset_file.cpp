@@ -1,9 +1,10 @@
+// data/dataset_file: the HDF5 dataset file written (write_dataset, DatasetBuilder::write) and
+// loaded back, and every kind of bad file the loader refuses by name.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
-#include <set>
 #include <span>
 #include <string>
 #include <sys/stat.h>
@@ -16,10 +17,9 @@
 
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
-#include "engine/core/rng.hpp"
 #include "engine/data/dataset.hpp"
 #include "engine/data/hash.hpp"
-#include "tests/support/alloc_counter.hpp"
+#include "tests/engine/data/dataset_fixture.hpp"
 #include "tests/support/error_text.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -28,61 +28,19 @@ using csro::DatasetExpect;
 using csro::DatasetInfo;
 using csro::TaskBuffer;
 using csro::test::catch_error;
+using csro::test::kA;
+using csro::test::kS;
+using csro::test::point_builder;
+using csro::test::point_expect;
+using csro::test::point_info;
+using csro::test::value;
 
 namespace {
 
-constexpr int kS = 2;  // point robot sizes
-constexpr int kA = 2;
-
-DatasetInfo point_info() {
-  DatasetInfo info;
-  info.env_name = "point_robot";
-  info.task_index = 3;
-  info.task_params = {0.5f, 0.8660254f};  // the goal
-  info.obs_dim = kS;
-  info.act_dim = kA;
-  info.config_hash = "cfg-0f1e2d";
-  return info;
-}
-
-// value of field f, row i, column j: distinct everywhere so a mix-up shows
-float value(int f, std::size_t i, std::size_t j) {
-  return static_cast<float>(f) * 1000.0f + static_cast<float>(i) + 0.125f * static_cast<float>(j);
-}
-
-// three trajectories: 5 steps (early end), 4 steps (time limit), 3 steps (time limit)
-DatasetBuilder point_builder(const DatasetInfo& info = point_info()) {
-  DatasetBuilder b(info);
-  std::size_t row = 0;
-  const int lengths[3] = {5, 4, 3};
-  for (int t = 0; t < 3; ++t) {
-    for (int k = 0; k < lengths[t]; ++k, ++row) {
-      std::vector<float> obs(static_cast<std::size_t>(info.obs_dim)),
-          act(static_cast<std::size_t>(info.act_dim));
-      std::vector<float> next(obs.size());
-      for (std::size_t j = 0; j < obs.size(); ++j) {
-        obs[j] = value(0, row, j);
-        next[j] = value(3, row, j);
-      }
-      for (std::size_t j = 0; j < act.size(); ++j) act[j] = value(1, row, j);
-      b.add(obs, act, value(2, row, 0), next, 2000 + 200 * t);
-    }
-    b.end_trajectory(/*time_limit=*/t > 0);
-  }
-  return b;
-}
-
-DatasetExpect point_expect() {
-  DatasetExpect e;
-  e.obs_dim = kS;
-  e.act_dim = kA;
-  return e;
-}
-
 // ---- HDF5 surgery: make bad files on purpose ------------------------------------------------
 
-// Rewrites the seal in a dataset's user block (dataset.cpp's documented format) over the bytes as
-// they are now, so the surgery below reaches the checks behind the seal.
+// Rewrites the seal in a dataset's user block (dataset_seal.hpp's documented format) over the bytes
+// as they are now, so the surgery below reaches the checks behind the seal.
 void reseal(const std::filesystem::path& p) {
   std::string bytes = csro::test::read_bytes(p);
   REQUIRE(bytes.size() > 512);
@@ -590,66 +548,5 @@ TEST_SUITE("unit") {
     CAPTURE(old.text);
     CHECK(old.has("'format_version'"));
     CHECK(old.has("collect it again"));
-  }
-
-  TEST_CASE("task buffer: sampling is reproducible - uniform over rows - and allocation-free") {
-    const DatasetBuilder b = point_builder();
-    const TaskBuffer buf(b.info(), b.arrays());
-    constexpr std::size_t kB = 256;
-    std::vector<float> obs(kB * kS), act(kB * kA), rew(kB), next(kB * kS), term(kB);
-    std::vector<std::uint32_t> rows(kB);
-    const csro::BatchOut out{obs.data(),  act.data(),  rew.data(),
-                             next.data(), term.data(), rows.data()};
-
-    csro::Rng rng(5, "sample", 3);
-    const csro::Rng::State saved = rng.state();
-    csro::test::AllocationCount count;
-    buf.sample(rng, kB, out);
-    CHECK(count.delta() == 0);
-
-    // every sampled row is the stored row
-    std::set<std::uint32_t> seen;
-    for (std::size_t k = 0; k < kB; ++k) {
-      const std::size_t i = rows[k];
-      REQUIRE(i < buf.size());
-      seen.insert(rows[k]);
-      REQUIRE(obs[k * kS + 1] == value(0, i, 1));
-      REQUIRE(act[k * kA] == value(1, i, 0));
-      REQUIRE(rew[k] == value(2, i, 0));
-      REQUIRE(next[k * kS] == value(3, i, 0));
-      REQUIRE(term[k] == static_cast<float>(b.arrays().terminals[i]));
-    }
-    CHECK(seen.size() == buf.size());  // 256 draws over 12 rows miss none (p < 1e-8)
-
-    // the same Rng state gives the same rows; without the optional row output too
-    const std::vector<std::uint32_t> first = rows;
-    const std::vector<float> first_obs = obs;
-    csro::Rng again(saved);
-    csro::BatchOut no_rows = out;
-    no_rows.rows = nullptr;
-    std::fill(obs.begin(), obs.end(), -1.0f);
-    buf.sample(again, kB, no_rows);
-    CHECK(obs == first_obs);
-    CHECK(again.state().block == rng.state().block);
-    csro::Rng third(saved);
-    buf.sample(third, kB, out);
-    CHECK(rows == first);
-    // a different stream gives different rows
-    csro::Rng other(5, "sample", 4);
-    buf.sample(other, kB, out);
-    CHECK(rows != first);
-  }
-
-  TEST_CASE("task buffer: in-memory construction validates like the loader") {
-    const DatasetBuilder b = point_builder();
-    auto arrays = b.arrays();
-    std::vector<float> rewards(arrays.rewards.begin(), arrays.rewards.end());
-    rewards[2] = std::numeric_limits<float>::infinity();
-    arrays.rewards = rewards;
-    const auto e = catch_error([&] { TaskBuffer t(b.info(), arrays, "collector task 3"); });
-    CAPTURE(e.text);
-    CHECK(e.has("collector task 3"));
-    CHECK(e.has("'rewards'"));
-    CHECK(e.has("row 2"));
   }
 }
