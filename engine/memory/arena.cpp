@@ -43,7 +43,32 @@ Arena::Arena(std::string_view name, std::size_t capacity_bytes)
   if (!records_) fatal("arena '%s': cannot reserve its allocation table", name_);
 }
 
+// The counting arena's addresses start at a fake page (never mapped at 4 KiB on Linux), so a dry
+// run that writes crashes at once instead of corrupting memory.
+Arena Arena::counting(std::string_view name) {
+  Arena a(name, 0);
+  a.counting_ = true;
+  a.capacity_ = std::size_t{1} << 48;
+  a.base_ = reinterpret_cast<std::byte*>(std::uintptr_t{4096});
+  return a;
+}
+
+Arena::Arena(Arena&& other) noexcept
+    : base_(other.base_),
+      capacity_(other.capacity_),
+      offset_(other.offset_),
+      peak_(other.peak_),
+      records_(other.records_),
+      record_count_(other.record_count_),
+      counting_(other.counting_) {
+  std::memcpy(name_, other.name_, sizeof name_);
+  other.base_ = nullptr;
+  other.records_ = nullptr;
+  other.capacity_ = other.offset_ = other.peak_ = other.record_count_ = 0;
+}
+
 Arena::~Arena() {
+  if (counting_) base_ = nullptr;
   if (base_) CSRO_UNPOISON(base_, capacity_);
   std::free(base_);
   std::free(records_);
@@ -57,7 +82,7 @@ void* Arena::alloc_bytes(std::size_t bytes, std::string_view what) {
           name_, w.c_str(), bytes, offset_, capacity_, capacity_ - offset_);
   }
   std::byte* p = base_ + offset_;
-  CSRO_UNPOISON(p, size);
+  if (!counting_) CSRO_UNPOISON(p, size);
   if (record_count_ < kMaxRecords) {
     Record& r = records_[record_count_++];
     copy_name(r.name, what);
@@ -71,13 +96,13 @@ void* Arena::alloc_bytes(std::size_t bytes, std::string_view what) {
 
 void* Arena::alloc_bytes_zeroed(std::size_t bytes, std::string_view what) {
   void* p = alloc_bytes(bytes, what);
-  if (bytes) std::memset(p, 0, bytes);
+  if (bytes && !counting_) std::memset(p, 0, bytes);
   return p;
 }
 
 void Arena::release(Mark m) noexcept {
   CSRO_ASSERT(m.offset <= offset_);
-  CSRO_POISON(base_ + m.offset, offset_ - m.offset);
+  if (!counting_) CSRO_POISON(base_ + m.offset, offset_ - m.offset);
   offset_ = m.offset;
   record_count_ = std::min(record_count_, m.records);
 }

@@ -17,6 +17,13 @@
 // falls back to the heap, because a silent fallback hides a budget bug. Every allocation is
 // recorded by name (a fixed table, so recording allocates nothing), which is what report() and
 // the budget tests read. Under AddressSanitizer released bytes are poisoned.
+//
+// Measure, then allocate: an owner's size is not a formula kept beside its allocations but a dry
+// run of the same allocation code on a counting arena, which hands out addresses it never backs
+// (so the dry run must only allocate, never write) and records the peak:
+//
+//   Arena arena("learner", Arena::measure("learner", [&](Arena& a) { Parts p(a, cfg); }));
+//   Parts parts(arena, cfg);                         // the same code, now on real memory
 #pragma once
 
 #include <cstddef>
@@ -54,6 +61,16 @@ class Arena {
   };
 
   Arena(std::string_view name, std::size_t capacity_bytes);
+  // A counting arena: any request fits, nothing is backed, alloc_zeroed does not write.
+  static Arena counting(std::string_view name);
+  // The peak bytes `allocate(Arena&)` takes on a counting arena.
+  template <class Allocate>
+  static std::size_t measure(std::string_view name, Allocate&& allocate) {
+    Arena counter = counting(name);
+    allocate(counter);
+    return counter.peak();
+  }
+  Arena(Arena&& other) noexcept;
   ~Arena();
   Arena(const Arena&) = delete;
   Arena& operator=(const Arena&) = delete;
@@ -79,6 +96,7 @@ class Arena {
   std::size_t peak() const noexcept { return peak_; }
   std::size_t capacity() const noexcept { return capacity_; }
   std::string_view name() const noexcept { return name_; }
+  bool is_counting() const noexcept { return counting_; }
   std::size_t record_count() const noexcept { return record_count_; }
   const Record& record(std::size_t i) const noexcept { return records_[i]; }
 
@@ -93,6 +111,7 @@ class Arena {
   std::size_t peak_ = 0;
   Record* records_ = nullptr;
   std::size_t record_count_ = 0;
+  bool counting_ = false;
 };
 
 }  // namespace csro

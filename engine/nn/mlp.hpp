@@ -104,6 +104,18 @@ class Mlp {
       : core_(arena, name, kShapes, adam) {}
 
   void init(Rng& rng, float out_bound = kOutInitBound) { core_.init(rng, out_bound); }
+  // The uniform draws init() takes: every weight, and the output layer's biases (hidden biases
+  // start at 0.1 without a draw).
+  static constexpr std::size_t kInitDraws = [] {
+    std::size_t n = 0;
+    for (const LayerShape& s : kShapes) n += static_cast<std::size_t>(s.in) * s.out;
+    return n + static_cast<std::size_t>(kShapes.back().out);
+  }();
+  // Advances rng past init()'s draws without a net: a learner that lacks this net keeps the init
+  // stream of the nets drawn after it (engine/learners/learner.hpp).
+  static void skip_init(Rng& rng) noexcept {
+    for (std::size_t i = 0; i < kInitDraws; ++i) (void)rng.uniform();
+  }
 
   // x: rows x kIn row-major; returns the output (rows x kOut), which lives in the tape.
   template <int MaxRows>

@@ -73,6 +73,28 @@ TEST_SUITE("unit") {
     CHECK(arena.used() == 128);                       // nothing was taken
   }
 
+  TEST_CASE("arena: a counting arena measures what the same allocations take on a real one") {
+    auto allocate = [](Arena& a) {
+      a.alloc<float>(3, "a");
+      a.alloc_zeroed<double>(100, "b");  // not written on a counting arena
+      {
+        Arena::Scope step(a);
+        a.alloc<char>(5000, "scratch");  // released, but counted in the peak
+      }
+      a.alloc<int>(1, "c");
+    };
+    const std::size_t measured = Arena::measure("m", allocate);
+    CHECK(measured == 64 + 832 + 5056);  // 64-byte rounding; the scratch peak dominates "c"
+    Arena real("m", measured);
+    allocate(real);  // fits exactly
+    CHECK(real.peak() == measured);
+    Arena counting = Arena::counting("c");
+    CHECK(counting.is_counting());
+    CHECK_FALSE(real.is_counting());
+    counting.alloc<float>(std::size_t{1} << 40, "huge");  // any request fits; nothing is backed
+    CHECK(counting.used() == (std::size_t{4} << 40));
+  }
+
   TEST_CASE("views: compile-time shapes over arena memory - beyond Eigen's fixed-size limit") {
     Arena arena("views", 1 << 20);
     auto w = csro::alloc_mat_zeroed<256, 256>(arena, "w");  // 256 KiB: too big for Mat<256,256>
