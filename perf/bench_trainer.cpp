@@ -2,7 +2,7 @@
 // rows, B = 256, latent 20: configs/point_robot.toml), with 1 and 2 threads: the figures
 // csro_step_point_t{1,2}_us and _gflops, and the target (>= 60% of the 2-thread FMA peak).
 //
-// FLOPs count the dense products of the step as the trainer runs them (trainer.hpp): encoder and
+// FLOPs count the dense products of the step as the learner runs them (learners/csro/): encoder and
 // CLUB net over T*N rows, policy, twin Q (twice: data and new actions), V and target V over T*B
 // rows, each forward 2*rows*sum(w_l*w_{l+1}), each weight gradient the same, each data gradient
 // the same except that the first layer's data gradient is skipped where the input needs none.
@@ -14,7 +14,7 @@
 #include "engine/config/config.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
-#include "engine/csro/trainer.hpp"
+#include "engine/learners/csro/csro_learner.hpp"
 #include "engine/rl/sac_behavior.hpp"
 #include "envs/point_robot/point_robot.hpp"
 #include "perf/bench.hpp"
@@ -22,8 +22,8 @@
 namespace csro::perf {
 namespace {
 
-using PointDims = meta::Dims<2, 2, 20, false, 16, 1024, 256>;  // as cmd_run.cpp compiles it
-using PointTrainer = meta::Trainer<PointDims>;
+using PointDims = learners::Dims<2, 2, 20, false, 16, 1024, 256>;  // as learners::DimsOf has it
+using PointTrainer = learners::CsroLearner<PointDims>;
 
 template <class Net>
 constexpr double forward_flops_of(int rows) {
@@ -44,15 +44,16 @@ constexpr double train_flops(int rows) {
 }
 
 double csro_step_flops(int T, int N, int B) {
-  using Tr = PointTrainer;
+  using Encoder = PointTrainer::Encoder::Net;
+  using ClubNet = learners::Club<PointDims>::Net;
+  using Sac = learners::ActorCritic<PointDims>::Sac;
   const int ctx = T * N, rl = T * B;
-  double f = train_flops<Tr::Encoder>(ctx);
-  f += train_flops<Tr::ClubNet>(ctx) +
-       forward_flops_of<Tr::ClubNet>(ctx);  // L_VD step, then L_minMI
-  f += train_flops<Tr::Policy>(rl);
+  double f = train_flops<Encoder>(ctx);
+  f += train_flops<ClubNet>(ctx) + forward_flops_of<ClubNet>(ctx);  // L_VD step, then L_minMI
+  f += train_flops<Sac::Policy>(rl);
   // each Q: trained on the data actions, then forward + data gradient on the new actions
-  f += 2.0 * (train_flops<Tr::QNet>(rl) + 2.0 * forward_flops_of<Tr::QNet>(rl));
-  f += train_flops<Tr::VNet>(rl) + forward_flops_of<Tr::VNet>(rl);  // V and the target V
+  f += 2.0 * (train_flops<Sac::QNet>(rl) + 2.0 * forward_flops_of<Sac::QNet>(rl));
+  f += train_flops<Sac::VNet>(rl) + forward_flops_of<Sac::VNet>(rl);  // V and the target V
   return f;
 }
 
@@ -120,7 +121,7 @@ void bench_csro_step(Context& ctx) {
     ThreadPool pool(threads);
     auto trainer = std::make_unique<PointTrainer>(cfg, 0);
     const Timing t = measure(ctx.opt, [&] {
-      const meta::StepStats st = trainer->step(pool, train);
+      const learners::RlkitStats st = trainer->step(pool, train);
       keep(&st);
     });
     const double gflops = flops / (t.median_us * 1e3);

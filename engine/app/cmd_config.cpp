@@ -5,6 +5,7 @@
 
 #include "engine/app/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/pipeline/commands.hpp"
 
 namespace csro::app {
 
@@ -21,7 +22,7 @@ void add_config_command(CLI::App& root, Globals& globals, std::vector<Command>& 
   show->add_option("file", *file, "config file, e.g. configs/point_robot.toml")->required();
   out.push_back({show, [&globals, file] {
                    const config::Config cfg = globals.resolve_config(*file);
-                   check_runnable(cfg, *file);
+                   pipeline::check_runnable(cfg, *file);  // a config it prints is one that runs
                    const std::string text = config::to_resolved_toml(cfg);
                    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() ||
                        std::fflush(stdout) != 0) {

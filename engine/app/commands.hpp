@@ -49,11 +49,6 @@ struct Command {
   Action action;
 };
 
-// Every check `csro run` makes of a resolved config before it writes anything (env name and
-// backend, the compiled sizes, the trainer's limits); `config show` makes them too, so a config it
-// prints is one that runs. Throws csro::Error naming the key.
-void check_runnable(const config::Config& cfg, const std::string& file);
-
 void add_config_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_kernels_command(CLI::App& root, Globals& globals, std::vector<Command>& out);
 void add_run_command(CLI::App& root, Globals& globals, std::vector<Command>& out);

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <type_traits>
 
-#include "engine/app/learner_dims.hpp"
 #include "engine/config/config.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/thread_pool.hpp"
+#include "engine/pipeline/dispatch.hpp"
 #include "engine/pipeline/meta_run.hpp"
 #include "envs/registry.hpp"
 
@@ -44,10 +44,9 @@ compare::Transfer meta_test_on_backends(const fs::path& run_dir, const std::stri
   t.seed = cfg.util.seed;
   t.trained_on = cfg.env.backend;
   ThreadPool pool(threads);
-  envs::visit(cfg.env.name, cfg.env.backend, [&]<class E>(std::type_identity<E>) {
+  pipeline::visit_run(cfg, file.string(), [&]<class E, class R>() {
     if constexpr (envs::PhysicsEnv<E>) {
-      using D = typename LearnerDims<E>::type;
-      pipeline::MetaRun<E, D> run(cfg, file.string(), run_dir, pool);
+      pipeline::MetaRun<E, R> run(cfg, file.string(), run_dir, pool);
       run.load_datasets();
       run.load_trained();
       t.tasks = run.split().eval;
@@ -57,9 +56,9 @@ compare::Transfer meta_test_on_backends(const fs::path& run_dir, const std::stri
             const pipeline::EvalSummary s = run.template evaluate<Eb>(cfg.algo.num_iterations - 1);
             compare::TransferStats row;
             row.backend = backend;
-            row.np_online = s.mean[static_cast<int>(eval::Protocol::np_online)];
-            row.offline = s.mean[static_cast<int>(eval::Protocol::offline)];
-            row.prior = s.mean[static_cast<int>(eval::Protocol::prior)];
+            row.np_online = s.mean_of(eval::Protocol::np_online);
+            row.offline = s.mean_of(eval::Protocol::offline);
+            row.prior = s.mean_of(eval::Protocol::prior);
             for (const auto& ts : s.per_task)
               row.np_online_per_task.push_back(
                   ts.by_protocol[static_cast<int>(eval::Protocol::np_online)]);

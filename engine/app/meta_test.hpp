@@ -1,6 +1,6 @@
 // `csro compare --meta-run DIR` (compare.hpp, (c)): a finished `csro run` meta-tested on several
-// physics backends of its robot. Its own translation unit: it instantiates the trainer of every
-// robot, as cmd_run.cpp does.
+// physics backends of its robot. Its own translation unit: it instantiates the learner of every
+// robot and learner, as pipeline/commands.cpp does.
 #pragma once
 
 #include <filesystem>

@@ -74,12 +74,13 @@ inline float uniform01(void* rng) {
 }
 }  // namespace detail
 
-// Agent: the trainer's meta-test face (infer_z, act); E: the environment type.
+// Agent: a learner's meta-test face (prior_z, infer_z, act; learners/learner.hpp); E: the
+// environment type.
 template <class E, class Agent>
 class Evaluator {
  public:
   static constexpr int S = E::kObsDim, A = E::kActDim;
-  static constexpr int L = Agent::L, C = Agent::C;
+  static constexpr int L = Agent::Dims::L, C = Agent::Dims::C;
   static constexpr int kMaxContext = 2048;  // rows kept; the oldest are dropped beyond it
 
   Evaluator(Agent& agent, ThreadPool& pool, bool next_obs_in_context)

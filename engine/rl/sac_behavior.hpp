@@ -116,19 +116,9 @@ class SacAgent {
   // read here (check_sac_shape picks H from them).
   SacAgent(const config::CollectConfig& c, std::uint64_t seed, std::uint64_t stream)
       : batch_rows_(c.batch_size),
-        arena_("sac", arena_bytes(c.batch_size)),
         adam_{c.lr, c.adam_betas.at(0), c.adam_betas.at(1), 1e-8},
-        actor_(arena_, "actor", adam_),
-        q1_(arena_, "q1", adam_),
-        q2_(arena_, "q2", adam_),
-        q1_target_(arena_, "q1_target", adam_),
-        q2_target_(arena_, "q2_target", adam_),
-        actor_tape_(arena_, "actor.tape", Actor::kShapes, batch_rows_, nn::TapeMode::train),
-        act_tape_(arena_, "actor.act_tape", Actor::kShapes, 1, nn::TapeMode::inference),
-        q1_tape_(arena_, "q1.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
-        q2_tape_(arena_, "q2.tape", Critic::kShapes, batch_rows_, nn::TapeMode::train),
-        q1t_tape_(arena_, "q1_target.tape", Critic::kShapes, batch_rows_, nn::TapeMode::inference),
-        q2t_tape_(arena_, "q2_target.tape", Critic::kShapes, batch_rows_, nn::TapeMode::inference),
+        arena_("sac", arena_bytes(c.batch_size)),
+        s_(arena_, batch_rows_, adam_),
         noise_(seed, "collect.update", stream),
         discount_(static_cast<float>(c.discount)),
         tau_(c.critic_tau),
@@ -138,73 +128,32 @@ class SacAgent {
         actor_every_(c.actor_update_every),
         target_every_(c.critic_target_update_every),
         log_alpha_(static_cast<float>(std::log(c.init_temperature))) {
-    const std::size_t b = static_cast<std::size_t>(batch_rows_);
-    auto buf = [&](std::size_t n, const char* what) { return arena_.alloc_zeroed<float>(n, what); };
-    batch_.obs = buf(b * S, "batch.obs");
-    batch_.act = buf(b * A, "batch.act");
-    batch_.reward = buf(b, "batch.reward");
-    batch_.next_obs = buf(b * S, "batch.next_obs");
-    batch_.not_done = buf(b, "batch.not_done");
-    batch_.rows = batch_rows_;
-    x_sa_ = buf(b * (S + A), "x_sa");
-    eps_next_ = buf(b * A, "eps_next");
-    eps_pi_ = buf(b * A, "eps_pi");
-    mean_ = buf(b * A, "mean");
-    tanh_ls_ = buf(b * A, "tanh_ls");
-    log_std_ = buf(b * A, "log_std");
-    u_ = buf(b * A, "u");
-    a_ = buf(b * A, "a");
-    logp_ = buf(b, "logp");
-    target_ = buf(b, "target");
-    dq1_ = buf(b, "dq1");
-    dq2_ = buf(b, "dq2");
-    dx1_ = buf(b * (S + A), "dx1");
-    dx2_ = buf(b * (S + A), "dx2");
-    grad_a_ = buf(b * A, "grad_a");
-    grad_logp_ = buf(b, "grad_logp");
-    grad_mean_ = buf(b * A, "grad_mean");
-    grad_ls_ = buf(b * A, "grad_ls");
-    d_out_ = buf(b * 2 * A, "d_actor_out");
-    one_ = buf(4 * A + 2 * A, "act_scratch");
-
     Rng init(seed, "collect.init", stream);
-    orthogonal_init(actor_.core(), init);
-    orthogonal_init(q1_.core(), init);
-    orthogonal_init(q2_.core(), init);
-    q1_target_.copy_params_from(q1_);
-    q2_target_.copy_params_from(q2_);
+    orthogonal_init(s_.actor.core(), init);
+    orthogonal_init(s_.q1.core(), init);
+    orthogonal_init(s_.q2.core(), init);
+    s_.q1_target.copy_params_from(s_.q1);
+    s_.q2_target.copy_params_from(s_.q2);
   }
   SacAgent(const SacAgent&) = delete;
   SacAgent& operator=(const SacAgent&) = delete;
 
-  // Arena bytes for a batch of `batch` rows (what the constructor allocates, with the rounding).
+  // Arena bytes for a batch of `batch` rows: a dry run of Storage's allocations.
   static std::size_t arena_bytes(int batch) {
-    const std::size_t b = static_cast<std::size_t>(batch);
-    auto f = [](std::size_t floats) { return nn::arena_round(floats * sizeof(float)); };
-    std::size_t n = Actor::kArenaBytes + 4 * Critic::kArenaBytes;
-    n += nn::tape_arena_bytes(Actor::kShapes, batch, nn::TapeMode::train);
-    n += nn::tape_arena_bytes(Actor::kShapes, 1, nn::TapeMode::inference);
-    n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::train);
-    n += 2 * nn::tape_arena_bytes(Critic::kShapes, batch, nn::TapeMode::inference);
-    n += 2 * f(b * S) + f(b * A) + 2 * f(b);  // batch
-    n += 3 * f(b * (S + A));                  // x_sa, dx1, dx2
-    n += 10 * f(b * A) + f(b * 2 * A);        // eps, mean, ..., d_out
-    n += 5 * f(b);                            // logp, target, dq1, dq2, grad_logp
-    n += f(6 * A);                            // act scratch
-    return n;
+    return Arena::measure("sac", [&](Arena& a) { Storage st(a, batch, nn::AdamConfig{}); });
   }
 
   // The policy's action for one observation: tanh(mean) when !sample, else a tanh-Gaussian
   // sample with eps from `rng` (A normals). Clamped to [-1, 1]. No allocation.
   Action act(const Obs& obs, bool sample, Rng& rng) noexcept {
-    actor_.core().forward(pool_, obs.data(), 1, act_tape_);
-    const float* out = act_tape_.y[Actor::kLayers - 1];
+    s_.actor.core().forward(pool_, obs.data(), 1, s_.act_tape);
+    const float* out = s_.act_tape.y[Actor::kLayers - 1];
     const kernels::KernelTable& k = kernels::active();
-    float* mean = one_;
-    float* ls = one_ + A;
-    float* eps = one_ + 2 * A;
-    float* u = one_ + 3 * A;
-    float* a = one_ + 4 * A;
+    float* mean = s_.one;
+    float* ls = s_.one + A;
+    float* eps = s_.one + 2 * A;
+    float* u = s_.one + 3 * A;
+    float* a = s_.one + 4 * A;
     for (int d = 0; d < A; ++d) mean[d] = out[d];
     if (!sample) {
       k.tanh(A, mean, a);
@@ -220,16 +169,16 @@ class SacAgent {
   }
 
   // The buffers update() reads; fill rows [0, batch().rows) before each update.
-  SacBatch& batch() noexcept { return batch_; }
+  SacBatch& batch() noexcept { return s_.batch; }
 
   // One SAC update on batch() at env step `step`, rsample noise from the agent's stream.
   SacUpdateStats update(std::int64_t step) noexcept {
     const std::size_t n = static_cast<std::size_t>(batch_rows_) * A;
-    for (std::size_t i = 0; i < n; ++i) eps_next_[i] = noise_.normal();
+    for (std::size_t i = 0; i < n; ++i) s_.eps_next[i] = noise_.normal();
     const bool actor_step = step % actor_every_ == 0;
     if (actor_step)
-      for (std::size_t i = 0; i < n; ++i) eps_pi_[i] = noise_.normal();
-    return update_with_noise(step, eps_next_, eps_pi_);
+      for (std::size_t i = 0; i < n; ++i) s_.eps_pi[i] = noise_.normal();
+    return update_with_noise(step, s_.eps_next, s_.eps_pi);
   }
 
   // The same with given noise (rows x A each; eps_pi is read only on actor steps): the seam the
@@ -244,79 +193,80 @@ class SacAgent {
     st.alpha = alpha;
 
     // ---- critic target: a' ~ pi(s'), y = r + not_done * discount * (min Qt - alpha logp) ----
-    policy_sample(batch_.next_obs, eps_next);
-    concat(batch_.next_obs, a_);
-    q1_target_.core().forward(pool_, x_sa_, B, q1t_tape_);
-    q2_target_.core().forward(pool_, x_sa_, B, q2t_tape_);
-    const float* t1 = q1t_tape_.y[Critic::kLayers - 1];
-    const float* t2 = q2t_tape_.y[Critic::kLayers - 1];
+    policy_sample(s_.batch.next_obs, eps_next);
+    concat(s_.batch.next_obs, s_.a);
+    s_.q1_target.core().forward(pool_, s_.x_sa, B, s_.q1t_tape);
+    s_.q2_target.core().forward(pool_, s_.x_sa, B, s_.q2t_tape);
+    const float* t1 = s_.q1t_tape.y[Critic::kLayers - 1];
+    const float* t2 = s_.q2t_tape.y[Critic::kLayers - 1];
     for (std::size_t r = 0; r < b; ++r) {
-      const float tv = (t1[r] < t2[r] ? t1[r] : t2[r]) - alpha * logp_[r];
-      target_[r] = batch_.reward[r] + batch_.not_done[r] * discount_ * tv;
+      const float tv = (t1[r] < t2[r] ? t1[r] : t2[r]) - alpha * s_.logp[r];
+      s_.target[r] = s_.batch.reward[r] + s_.batch.not_done[r] * discount_ * tv;
     }
 
     // ---- critic step ----
-    concat(batch_.obs, batch_.act);
-    q1_.core().forward(pool_, x_sa_, B, q1_tape_);
-    q2_.core().forward(pool_, x_sa_, B, q2_tape_);
-    const float* c1 = q1_tape_.y[Critic::kLayers - 1];
-    const float* c2 = q2_tape_.y[Critic::kLayers - 1];
-    const float l1 = nn::mse_loss_grad(b, c1, target_, dq1_);
-    const float l2 = nn::mse_loss_grad(b, c2, target_, dq2_);
+    concat(s_.batch.obs, s_.batch.act);
+    s_.q1.core().forward(pool_, s_.x_sa, B, s_.q1_tape);
+    s_.q2.core().forward(pool_, s_.x_sa, B, s_.q2_tape);
+    const float* c1 = s_.q1_tape.y[Critic::kLayers - 1];
+    const float* c2 = s_.q2_tape.y[Critic::kLayers - 1];
+    const float l1 = nn::mse_loss_grad(b, c1, s_.target, s_.dq1);
+    const float l2 = nn::mse_loss_grad(b, c2, s_.target, s_.dq2);
     st.critic_loss = l1 + l2;
-    q1_.zero_grad();
-    q1_.core().backward(pool_, q1_tape_, dq1_, nullptr);
-    q1_.adam_step(pool_);
-    q2_.zero_grad();
-    q2_.core().backward(pool_, q2_tape_, dq2_, nullptr);
-    q2_.adam_step(pool_);
+    s_.q1.zero_grad();
+    s_.q1.core().backward(pool_, s_.q1_tape, s_.dq1, nullptr);
+    s_.q1.adam_step(pool_);
+    s_.q2.zero_grad();
+    s_.q2.core().backward(pool_, s_.q2_tape, s_.dq2, nullptr);
+    s_.q2.adam_step(pool_);
 
     // ---- actor and temperature ----
     if (step % actor_every_ == 0) {
       st.actor_updated = true;
-      policy_sample(batch_.obs, eps_pi);
-      concat(batch_.obs, a_);
-      q1_.core().forward(pool_, x_sa_, B, q1_tape_);
-      q2_.core().forward(pool_, x_sa_, B, q2_tape_);
-      const float* p1 = q1_tape_.y[Critic::kLayers - 1];
-      const float* p2 = q2_tape_.y[Critic::kLayers - 1];
+      policy_sample(s_.batch.obs, eps_pi);
+      concat(s_.batch.obs, s_.a);
+      s_.q1.core().forward(pool_, s_.x_sa, B, s_.q1_tape);
+      s_.q2.core().forward(pool_, s_.x_sa, B, s_.q2_tape);
+      const float* p1 = s_.q1_tape.y[Critic::kLayers - 1];
+      const float* p2 = s_.q2_tape.y[Critic::kLayers - 1];
       const float inv_b = static_cast<float>(1.0 / static_cast<double>(B));
       const float g_logp = alpha * inv_b;
       double loss = 0.0, logp_sum = 0.0;
       for (std::size_t r = 0; r < b; ++r) {
         const float qmin = p1[r] < p2[r] ? p1[r] : p2[r];
-        loss += static_cast<double>(alpha * logp_[r] - qmin);
-        logp_sum += logp_[r];
+        loss += static_cast<double>(alpha * s_.logp[r] - qmin);
+        logp_sum += s_.logp[r];
         // torch.min: the whole gradient to the smaller one, half to each on a tie
         const float g = -inv_b;
-        dq1_[r] = p1[r] < p2[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
-        dq2_[r] = p2[r] < p1[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
-        grad_logp_[r] = g_logp;
+        s_.dq1[r] = p1[r] < p2[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
+        s_.dq2[r] = p2[r] < p1[r] ? g : (p1[r] == p2[r] ? 0.5f * g : 0.0f);
+        s_.grad_logp[r] = g_logp;
       }
       st.actor_loss = static_cast<float>(loss / static_cast<double>(B));
       st.entropy = static_cast<float>(-logp_sum / static_cast<double>(B));
-      q1_.core().backward_input(pool_, q1_tape_, dq1_, dx1_);
-      q2_.core().backward_input(pool_, q2_tape_, dq2_, dx2_);
+      s_.q1.core().backward_input(pool_, s_.q1_tape, s_.dq1, s_.dx1);
+      s_.q2.core().backward_input(pool_, s_.q2_tape, s_.dq2, s_.dx2);
       for (std::size_t r = 0; r < b; ++r)
         for (int d = 0; d < A; ++d)
-          grad_a_[r * A + d] = dx1_[r * (S + A) + S + d] + dx2_[r * (S + A) + S + d];
-      k.tanh_gaussian_backward(B, A, log_std_, eps_pi, a_, grad_a_, grad_logp_, grad_mean_,
-                               grad_ls_);
+          s_.grad_a[r * A + d] = s_.dx1[r * (S + A) + S + d] + s_.dx2[r * (S + A) + S + d];
+      k.tanh_gaussian_backward(B, A, s_.log_std, eps_pi, s_.a, s_.grad_a, s_.grad_logp,
+                               s_.grad_mean, s_.grad_ls);
       // back through log_std = min + half (tanh(x) + 1): d/dx = half (1 - tanh^2)
       for (std::size_t r = 0; r < b; ++r)
         for (int d = 0; d < A; ++d) {
           const std::size_t i = r * A + d;
-          const float t = tanh_ls_[i];
-          d_out_[r * 2 * A + d] = grad_mean_[i];
-          d_out_[r * 2 * A + A + d] = grad_ls_[i] * (ls_half_ * (1.0f - t * t));
+          const float t = s_.tanh_ls[i];
+          s_.d_out[r * 2 * A + d] = s_.grad_mean[i];
+          s_.d_out[r * 2 * A + A + d] = s_.grad_ls[i] * (ls_half_ * (1.0f - t * t));
         }
-      actor_.zero_grad();
-      actor_.core().backward(pool_, actor_tape_, d_out_, nullptr);
-      actor_.adam_step(pool_);
+      s_.actor.zero_grad();
+      s_.actor.core().backward(pool_, s_.actor_tape, s_.d_out, nullptr);
+      s_.actor.adam_step(pool_);
 
       // alpha loss = mean(alpha (-logp - target_entropy)); d/dlog_alpha = alpha * mean(...)
       double c_sum = 0.0;
-      for (std::size_t r = 0; r < b; ++r) c_sum += static_cast<double>(-logp_[r] - target_entropy_);
+      for (std::size_t r = 0; r < b; ++r)
+        c_sum += static_cast<double>(-s_.logp[r] - target_entropy_);
       const float c_mean = static_cast<float>(c_sum / static_cast<double>(B));
       st.alpha_loss = alpha * c_mean;
       float grad = c_mean * alpha;
@@ -326,8 +276,8 @@ class SacAgent {
 
     if (step % target_every_ == 0) {
       st.target_updated = true;
-      q1_target_.polyak_update(pool_, q1_, tau_);
-      q2_target_.polyak_update(pool_, q2_, tau_);
+      s_.q1_target.polyak_update(pool_, s_.q1, tau_);
+      s_.q2_target.polyak_update(pool_, s_.q2, tau_);
     }
     return st;
   }
@@ -349,11 +299,11 @@ class SacAgent {
   float log_alpha() const noexcept { return log_alpha_; }
   float target_entropy() const noexcept { return target_entropy_; }
   int batch_rows() const noexcept { return batch_rows_; }
-  Actor& actor() noexcept { return actor_; }
-  Critic& q1() noexcept { return q1_; }
-  Critic& q2() noexcept { return q2_; }
-  Critic& q1_target() noexcept { return q1_target_; }
-  Critic& q2_target() noexcept { return q2_target_; }
+  Actor& actor() noexcept { return s_.actor; }
+  Critic& q1() noexcept { return s_.q1; }
+  Critic& q2() noexcept { return s_.q2; }
+  Critic& q1_target() noexcept { return s_.q1_target; }
+  Critic& q2_target() noexcept { return s_.q2_target; }
   const Arena& arena() const noexcept { return arena_; }
 
   // Behaviour checkpoint sections: "sac.meta" (i32 S, A, H; f32 log_alpha), "actor",
@@ -366,13 +316,13 @@ class SacAgent {
     meta.put<float>(log_alpha_);
     w.add("sac.meta", meta);
     std::vector<std::byte> bytes;
-    actor_.save_params(bytes);
+    s_.actor.save_params(bytes);
     w.add("actor", bytes);
     bytes.clear();
-    q1_.save_params(bytes);
+    s_.q1.save_params(bytes);
     w.add("critic.q1", bytes);
     bytes.clear();
-    q2_.save_params(bytes);
+    s_.q2.save_params(bytes);
     w.add("critic.q2", bytes);
   }
   // Loads what save() wrote (the targets become copies of the critics); throws csro::Error
@@ -393,11 +343,11 @@ class SacAgent {
       info.found = std::to_string(s) + "/" + std::to_string(a) + "/" + std::to_string(h);
       throw Error(info);
     }
-    actor_.load_params(c.section("actor"), c.origin());
-    q1_.load_params(c.section("critic.q1"), c.origin());
-    q2_.load_params(c.section("critic.q2"), c.origin());
-    q1_target_.copy_params_from(q1_);
-    q2_target_.copy_params_from(q2_);
+    s_.actor.load_params(c.section("actor"), c.origin());
+    s_.q1.load_params(c.section("critic.q1"), c.origin());
+    s_.q2.load_params(c.section("critic.q2"), c.origin());
+    s_.q1_target.copy_params_from(s_.q1);
+    s_.q2_target.copy_params_from(s_.q2);
     log_alpha_ = la;
   }
 
@@ -420,35 +370,86 @@ class SacAgent {
     }
   }
 
-  // actor forward on obs (batch rows, on actor_tape_), then the tanh-Gaussian sample with eps:
-  // fills mean_, tanh_ls_, log_std_, u_, a_, logp_.
+  // actor forward on obs (batch rows, on s_.actor_tape), then the tanh-Gaussian sample with eps:
+  // fills s_.mean, s_.tanh_ls, s_.log_std, s_.u, s_.a, s_.logp.
   void policy_sample(const float* obs, const float* eps) noexcept {
     const int B = batch_rows_;
-    actor_.core().forward(pool_, obs, B, actor_tape_);
-    const float* out = actor_tape_.y[Actor::kLayers - 1];
+    s_.actor.core().forward(pool_, obs, B, s_.actor_tape);
+    const float* out = s_.actor_tape.y[Actor::kLayers - 1];
     for (int r = 0; r < B; ++r)
       for (int d = 0; d < A; ++d)
-        mean_[static_cast<std::size_t>(r) * A + d] = out[static_cast<std::size_t>(r) * 2 * A + d];
-    log_std_map(B, out, log_std_, tanh_ls_);
-    kernels::active().tanh_gaussian_forward(B, A, mean_, log_std_, eps, u_, a_, logp_);
+        s_.mean[static_cast<std::size_t>(r) * A + d] = out[static_cast<std::size_t>(r) * 2 * A + d];
+    log_std_map(B, out, s_.log_std, s_.tanh_ls);
+    kernels::active().tanh_gaussian_forward(B, A, s_.mean, s_.log_std, eps, s_.u, s_.a, s_.logp);
   }
 
-  // x_sa_ = [obs, act] row by row
+  // s_.x_sa = [obs, act] row by row
   void concat(const float* obs, const float* act) noexcept {
     for (std::size_t r = 0; r < static_cast<std::size_t>(batch_rows_); ++r) {
-      float* x = x_sa_ + r * (S + A);
+      float* x = s_.x_sa + r * (S + A);
       for (int i = 0; i < S; ++i) x[i] = obs[r * S + i];
       for (int i = 0; i < A; ++i) x[S + i] = act[r * A + i];
     }
   }
 
+  // Everything on the arena, in one place so the arena's size is a dry run of this constructor.
+  struct Storage {
+    Storage(Arena& arena, int rows, const nn::AdamConfig& adam)
+        : actor(arena, "actor", adam),
+          q1(arena, "q1", adam),
+          q2(arena, "q2", adam),
+          q1_target(arena, "q1_target", adam),
+          q2_target(arena, "q2_target", adam),
+          actor_tape(arena, "actor.tape", Actor::kShapes, rows, nn::TapeMode::train),
+          act_tape(arena, "actor.act_tape", Actor::kShapes, 1, nn::TapeMode::inference),
+          q1_tape(arena, "q1.tape", Critic::kShapes, rows, nn::TapeMode::train),
+          q2_tape(arena, "q2.tape", Critic::kShapes, rows, nn::TapeMode::train),
+          q1t_tape(arena, "q1_target.tape", Critic::kShapes, rows, nn::TapeMode::inference),
+          q2t_tape(arena, "q2_target.tape", Critic::kShapes, rows, nn::TapeMode::inference) {
+      const std::size_t b = static_cast<std::size_t>(rows);
+      auto buf = [&](std::size_t n, const char* what) {
+        return arena.alloc_zeroed<float>(n, what);
+      };
+      batch.obs = buf(b * S, "batch.obs");
+      batch.act = buf(b * A, "batch.act");
+      batch.reward = buf(b, "batch.reward");
+      batch.next_obs = buf(b * S, "batch.next_obs");
+      batch.not_done = buf(b, "batch.not_done");
+      batch.rows = rows;
+      x_sa = buf(b * (S + A), "x_sa");
+      eps_next = buf(b * A, "eps_next");
+      eps_pi = buf(b * A, "eps_pi");
+      mean = buf(b * A, "mean");
+      tanh_ls = buf(b * A, "tanh_ls");
+      log_std = buf(b * A, "log_std");
+      u = buf(b * A, "u");
+      a = buf(b * A, "a");
+      logp = buf(b, "logp");
+      target = buf(b, "target");
+      dq1 = buf(b, "dq1");
+      dq2 = buf(b, "dq2");
+      dx1 = buf(b * (S + A), "dx1");
+      dx2 = buf(b * (S + A), "dx2");
+      grad_a = buf(b * A, "grad_a");
+      grad_logp = buf(b, "grad_logp");
+      grad_mean = buf(b * A, "grad_mean");
+      grad_ls = buf(b * A, "grad_ls");
+      d_out = buf(b * 2 * A, "d_actor_out");
+      one = buf(4 * A + 2 * A, "act_scratch");
+    }
+    Actor actor;
+    Critic q1, q2, q1_target, q2_target;
+    nn::TapeCore actor_tape, act_tape, q1_tape, q2_tape, q1t_tape, q2t_tape;
+    SacBatch batch;
+    float *x_sa, *eps_next, *eps_pi, *mean, *tanh_ls, *log_std, *u, *a, *logp, *target, *dq1, *dq2;
+    float *dx1, *dx2, *grad_a, *grad_logp, *grad_mean, *grad_ls, *d_out, *one;
+  };
+
   int batch_rows_;
-  Arena arena_;
   nn::AdamConfig adam_;
+  Arena arena_;
   ThreadPool pool_{1};
-  Actor actor_;
-  Critic q1_, q2_, q1_target_, q2_target_;
-  nn::TapeCore actor_tape_, act_tape_, q1_tape_, q2_tape_, q1t_tape_, q2t_tape_;
+  Storage s_;
   Rng noise_;
   float discount_;
   double tau_;
@@ -458,13 +459,6 @@ class SacAgent {
   float log_alpha_;
   float alpha_m_ = 0.0f, alpha_v_ = 0.0f;
   std::int64_t alpha_steps_ = 0;
-
-  SacBatch batch_;
-  float *x_sa_ = nullptr, *eps_next_ = nullptr, *eps_pi_ = nullptr;
-  float *mean_ = nullptr, *tanh_ls_ = nullptr, *log_std_ = nullptr, *u_ = nullptr, *a_ = nullptr;
-  float *logp_ = nullptr, *target_ = nullptr, *dq1_ = nullptr, *dq2_ = nullptr;
-  float *dx1_ = nullptr, *dx2_ = nullptr, *grad_a_ = nullptr, *grad_logp_ = nullptr;
-  float *grad_mean_ = nullptr, *grad_ls_ = nullptr, *d_out_ = nullptr, *one_ = nullptr;
 };
 
 }  // namespace csro::rl

@@ -130,11 +130,11 @@ inline void dataset_file(Bytes in) {
     });
 }
 
-// The input as a file on disk: the seal (dataset.cpp) refuses every damaged file before libhdf5
-// parses it. With CSRO_FUZZ_RESEAL=1 the input is also tried with its seal rewritten, so mutations
-// reach libhdf5 and the reader behind it; that is off in CI, because libhdf5 1.10.8 has memory
-// bugs on damaged files that are not ours to fix (regressions/README.md): the seal is what keeps
-// them from users.
+// The input as a file on disk: the seal (dataset_seal.cpp) refuses every damaged file before
+// libhdf5 parses it. With CSRO_FUZZ_RESEAL=1 the input is also tried with its seal rewritten, so
+// mutations reach libhdf5 and the reader behind it; that is off in CI, because libhdf5 1.10.8 has
+// memory bugs on damaged files that are not ours to fix (regressions/README.md): the seal is what
+// keeps them from users.
 inline void dataset_input(Bytes in) {
   dataset_file(in);
   static const bool reseal = [] {

@@ -9,15 +9,16 @@
 
 #include "engine/config/config.hpp"
 #include "engine/core/rng.hpp"
-#include "engine/csro/trainer.hpp"
 #include "engine/eval/protocols.hpp"
+#include "engine/learners/registry.hpp"
 #include "envs/point_robot/point_robot.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace {
 
-using TinyDims = csro::meta::Dims<2, 2, 20, false, 4, 32, 16>;
-using Tiny = csro::meta::Trainer<TinyDims>;
+using TinyDims = csro::learners::Dims<2, 2, 20, false, 4, 32, 16>;
+using Tiny = csro::learners::CsroLearner<TinyDims>;
+using TinyPearl = csro::learners::OffPearlLearner<TinyDims>;
 
 csro::config::Config tiny_config(const std::string& algo = "csro") {
   auto cfg = csro::config::defaults();
@@ -79,7 +80,8 @@ std::vector<const csro::TaskBuffer*> ptrs(const std::vector<std::unique_ptr<csro
   return out;
 }
 
-std::map<std::string, std::vector<std::byte>> state_of(const Tiny& t) {
+template <class Learner>
+std::map<std::string, std::vector<std::byte>> state_of(const Learner& t) {
   std::map<std::string, std::vector<std::byte>> out;
   t.save_state(
       [&](const std::string& name, const std::vector<std::byte>& bytes) { out[name] = bytes; });
@@ -89,13 +91,16 @@ std::map<std::string, std::vector<std::byte>> state_of(const Tiny& t) {
 }  // namespace
 
 TEST_SUITE("unit") {
-  TEST_CASE("csro trainer: steps give finite losses and the config checks name the key") {
+  TEST_CASE("csro learner: steps give finite losses and the config checks name the key") {
     const auto data = random_buffers(30, 3);
     const auto train = ptrs(data);
     auto cfg = tiny_config();
     Tiny::check_config(cfg, "tiny.toml");
     csro::ThreadPool pool(2);
     Tiny trainer(cfg, 1);
+    // the arena holds exactly what the dry run measured: every buffer persists
+    CHECK(trainer.arena().used() == Tiny::arena_bytes(cfg.algo));
+    CHECK(trainer.arena().capacity() == Tiny::arena_bytes(cfg.algo));
     for (int i = 0; i < 5; ++i) {
       const auto st = trainer.step(pool, train);
       CHECK(std::isfinite(st.qf_loss));
@@ -115,7 +120,7 @@ TEST_SUITE("unit") {
     }
   }
 
-  TEST_CASE("csro trainer: identical state bytes with 1 and 2 threads") {
+  TEST_CASE("csro learner: identical state bytes with 1 and 2 threads") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
     const auto cfg = tiny_config();
@@ -133,7 +138,7 @@ TEST_SUITE("unit") {
     }
   }
 
-  TEST_CASE("csro trainer: no heap allocation per training step after set-up") {
+  TEST_CASE("csro learner: no heap allocation per training step after set-up") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
     csro::ThreadPool pool(2);
@@ -144,26 +149,31 @@ TEST_SUITE("unit") {
     CHECK(count.delta() == 0);
   }
 
-  TEST_CASE("csro trainer: FOCAL is the same trainer without the CLUB terms") {
+  TEST_CASE("csro learner: FOCAL is the same learner without the CLUB terms") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
     csro::ThreadPool pool(1);
-    Tiny focal(tiny_config("focal"), 3);
+    // the registration turns CLUB off whatever the config says
+    const auto cfg = csro::learners::FocalRegistration::configure(tiny_config("focal"));
+    CHECK_FALSE(cfg.algo.use_club);
+    Tiny focal(cfg, 3);
     const auto st = focal.step(pool, train);
     CHECK(st.vd_loss == 0.0f);
     CHECK(st.club_loss == 0.0f);
     CHECK(st.z_loss > 0.0f);
   }
 
-  TEST_CASE("offpearl trainer: KL and Q loss train the probabilistic encoder without heap use") {
+  TEST_CASE("offpearl learner: KL and Q loss train the probabilistic encoder without heap use") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
     csro::ThreadPool pool(2);
     auto cfg = tiny_config("offpearl");
-    Tiny::check_config(cfg, "tiny.toml");
-    Tiny pearl(cfg, 6);
+    TinyPearl::check_config(cfg, "tiny.toml");
+    TinyPearl pearl(cfg, 6);
     const auto before = state_of(pearl);
     REQUIRE(before.count("pearl_encoder.params") == 1);  // saved only for offpearl
+    CHECK(before.count("encoder.params") == 0);          // and it has no CSRO encoder or CLUB net
+    CHECK(before.count("club.params") == 0);
     CHECK(state_of(Tiny(tiny_config(), 6)).count("pearl_encoder.params") == 0);
     const auto st = pearl.step(pool, train);
     CHECK(st.vd_loss == 0.0f);  // no CLUB
@@ -172,11 +182,12 @@ TEST_SUITE("unit") {
     CHECK(std::isfinite(st.qf_loss));
     const auto after = state_of(pearl);
     CHECK(after.at("pearl_encoder.params") != before.at("pearl_encoder.params"));
-    CHECK(after.at("encoder.params") == before.at("encoder.params"));  // the CSRO encoder is idle
+    // the actor-critic starts where CSRO's does (one init stream order, learner.hpp)
+    CHECK(before.at("policy.params") == state_of(Tiny(tiny_config(), 6)).at("policy.params"));
 
     // with kl_lambda = 0 only the Q loss reaches the encoder, and it still moves
     cfg.algo.kl_lambda = 0.0;
-    Tiny q_only(cfg, 6);
+    TinyPearl q_only(cfg, 6);
     const auto q_before = state_of(q_only);
     q_only.step(pool, train);
     CHECK(state_of(q_only).at("pearl_encoder.params") != q_before.at("pearl_encoder.params"));
@@ -204,20 +215,21 @@ TEST_SUITE("unit") {
   }
 
   TEST_CASE(
-      "brac trainer: dual critic steps and alpha dual ascent - no heap - same bytes on 1 and 2 "
+      "brac (csro and offpearl learners): dual critic steps and alpha dual ascent - no heap - same "
+      "bytes on 1 and 2 "
       "threads") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
-    for (const char* algo : {"csro", "offpearl"}) {
+    auto check_brac = [&]<class Learner>(const char* algo) {
       CAPTURE(algo);
       auto cfg = tiny_config(algo);
       cfg.algo.use_brac = true;
       cfg.algo.alpha_init = 50.0;
-      Tiny::check_config(cfg, "tiny.toml");
+      Learner::check_config(cfg, "tiny.toml");
       std::map<std::string, std::vector<std::byte>> states[2];
       for (int threads = 1; threads <= 2; ++threads) {
         csro::ThreadPool pool(threads);
-        Tiny trainer(cfg, 8);
+        Learner trainer(cfg, 8);
         const auto before = state_of(trainer);
         REQUIRE(before.count("dual_critic.params") == 1);
         float alpha_before = 50.0f;
@@ -239,7 +251,9 @@ TEST_SUITE("unit") {
         states[threads - 1] = state_of(trainer);
       }
       CHECK(states[0] == states[1]);
-    }
+    };
+    check_brac.operator()<Tiny>("csro");
+    check_brac.operator()<TinyPearl>("offpearl");
     // the true gradient penalty path: deterministic and without heap use
     auto cfg = tiny_config();
     cfg.algo.use_brac = true;

@@ -1,0 +1,70 @@
+// The learners by algo.name. Learners are templates over compile-time sizes, so "by name" means a
+// compile-time list of registrations plus a lookup that hands the caller the matching one:
+//
+//   learners::visit(cfg.algo.name, [&]<class R>(std::type_identity<R>) {
+//     using Learner = typename R::template Learner<Dims>;
+//     Learner l(R::configure(cfg), seed);
+//   });
+//
+// Adding a learner = a folder engine/learners/<name>/ with its class (the MetaLearner concept of
+// learner.hpp) and one registration below: its name, a one-line summary (CLI help, errors), the
+// class template, and what it fixes in the config (identity for most).
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include "engine/config/schema.hpp"
+#include "engine/learners/csro/csro_learner.hpp"
+#include "engine/learners/offpearl/offpearl_learner.hpp"
+
+namespace csro::learners {
+
+struct CsroRegistration {
+  static constexpr std::string_view kName = "csro", kSummary = "CSRO (max-MI + CLUB min-MI)";
+  template <class D>
+  using Learner = CsroLearner<D>;
+  static config::Config configure(config::Config c) { return c; }
+};
+// FOCAL is CSRO without the min-MI term, whatever algo.use_club says, so the two are compared on
+// identical data and seeds (baselines.md section 1).
+struct FocalRegistration {
+  static constexpr std::string_view kName = "focal", kSummary = "FOCAL (CSRO without CLUB)";
+  template <class D>
+  using Learner = CsroLearner<D>;
+  static config::Config configure(config::Config c) {
+    c.algo.use_club = false;
+    return c;
+  }
+};
+struct OffPearlRegistration {
+  static constexpr std::string_view kName = "offpearl", kSummary = "Offline PEARL";
+  template <class D>
+  using Learner = OffPearlLearner<D>;
+  static config::Config configure(config::Config c) { return c; }
+};
+
+template <class... R>
+struct Registrations {};
+using Registered = Registrations<CsroRegistration, FocalRegistration, OffPearlRegistration>;
+
+// Calls f(std::type_identity<R>{}) for the registration named `name`; false when there is none.
+template <class F>
+bool visit(std::string_view name, F&& f) {
+  return [&]<class... R>(Registrations<R...>) {
+    return ((R::kName == name ? (f(std::type_identity<R>{}), true) : false) || ...);
+  }(Registered{});
+}
+
+// "csro, focal, offpearl", for errors and help
+inline std::string known_names() {
+  return [&]<class... R>(Registrations<R...>) {
+    std::string out;
+    ((out += (out.empty() ? "" : ", ") + std::string(R::kName)), ...);
+    return out;
+  }(Registered{});
+}
+
+}  // namespace csro::learners
