@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "engine/learners/registry.hpp"
 #include "envs/robots.hpp"
 
 namespace csro::config {
@@ -32,6 +33,10 @@ OneOf env_names() {
   std::vector<std::string> names{""};
   for (const envs::RobotInfo& robot : envs::kRobotInfos) names.emplace_back(robot.name);
   return OneOf(std::move(names));
+}
+
+OneOf algo_names() {
+  return OneOf(learners::names());
 }
 
 std::string Field::expected() const {

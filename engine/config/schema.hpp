@@ -122,7 +122,7 @@ inline void describe(EnvConfig& c, FieldList& f) {
 // ---- [algo]: CSRO meta-training and meta-testing (spec 2, 3, 5, 6) -------------------------
 
 struct AlgoConfig {
-  std::string name = "csro";             ///< learner: csro | focal | offpearl
+  std::string name = "csro";             ///< learner: a name of engine/learners/registry.hpp
   int latent_size = 20;                  ///< L: task representation width
   int net_size = 256;                    ///< H: hidden width of policy, Q, V and dual critic
   int encoder_size = 200;                ///< hidden width of the context encoder and the CLUB net
@@ -173,8 +173,12 @@ struct AlgoConfig {
   bool operator==(const AlgoConfig&) const = default;
 };
 
+// Every learner's name in engine/learners/registry.hpp (read in schema.cpp, so that this header
+// does not include the learners).
+OneOf algo_names();
+
 inline void describe(AlgoConfig& c, FieldList& f) {
-  f.add("name", c.name, {"csro", "focal", "offpearl"});
+  f.add("name", c.name, algo_names());
   f.add("latent_size", c.latent_size, {1, 4096});
   f.add("net_size", c.net_size, {1, 16'384});
   f.add("encoder_size", c.encoder_size, {1, 16'384});

@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 #include "engine/config/schema.hpp"
 #include "engine/learners/csro/csro_learner.hpp"
@@ -58,13 +59,18 @@ bool visit(std::string_view name, F&& f) {
   }(Registered{});
 }
 
+// every registered name, in registration order
+inline std::vector<std::string> names() {
+  return []<class... R>(Registrations<R...>) {
+    return std::vector<std::string>{std::string(R::kName)...};
+  }(Registered{});
+}
+
 // "csro, focal, offpearl", for errors and help
 inline std::string known_names() {
-  return [&]<class... R>(Registrations<R...>) {
-    std::string out;
-    ((out += (out.empty() ? "" : ", ") + std::string(R::kName)), ...);
-    return out;
-  }(Registered{});
+  std::string out;
+  for (const std::string& n : names()) out += (out.empty() ? "" : ", ") + n;
+  return out;
 }
 
 }  // namespace csro::learners
