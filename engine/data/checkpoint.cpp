@@ -10,6 +10,7 @@
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/fatal.hpp"
+#include "engine/data/dataset_error.hpp"
 #include "engine/data/hash.hpp"
 
 namespace csro {
@@ -19,16 +20,11 @@ namespace {
 constexpr std::size_t kFixedHeader = 8 + 4 + 4 + 8;  // magic, version, count, total length
 constexpr std::size_t kChecksumBytes = 8;
 
+// the checkpoint's argument order (message before key) over the data folder's one error form
 [[noreturn]] void fail(const std::string& origin, std::string message, std::string key = {},
                        std::string expected = {}, std::string found = {}, int exit_code = 2) {
-  ErrorInfo info;
-  info.file = origin;
-  info.key = std::move(key);
-  info.expected = std::move(expected);
-  info.found = std::move(found);
-  info.message = std::move(message);
-  info.exit_code = exit_code;
-  throw Error(std::move(info));
+  throw_dataset_error(origin, std::move(key), std::move(message), std::move(expected),
+                      std::move(found), exit_code);
 }
 
 // a u32 or u64 field of the fixed header or the trailing checksum

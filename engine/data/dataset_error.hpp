@@ -1,6 +1,6 @@
-// The one form of every dataset error (internal to engine/data): the file (or "memory", "dataset
-// builder"), the key, what was wrong, what was expected and found. Exit code 2 is bad input, 1 an
-// I/O failure.
+// The one form of every dataset and checkpoint error (internal to engine/data): the file (or
+// "memory", "dataset builder"), the key, what was wrong, what was expected and found. Exit code 2
+// is bad input, 1 an I/O failure.
 #pragma once
 
 #include <string>

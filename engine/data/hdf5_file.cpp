@@ -157,21 +157,32 @@ void write_float_array_attr(hid_t fid, const std::string& file, const char* name
 
 // ---- reading ---------------------------------------------------------------------------------
 
-std::int32_t read_int_attr(hid_t fid, const std::string& file, const char* name) {
+namespace {
+// An attribute that must be one value of the given type class: opened, or one error naming it.
+struct ScalarAttr {
+  Hid attr, type, space;
+};
+ScalarAttr open_scalar_attr(hid_t fid, const std::string& file, const char* name,
+                            H5T_class_t type_class, const char* dtype, const char* shape) {
   if (H5Aexists(fid, name) <= 0) throw_dataset_error(file, name, "missing attribute");
   Hid attr(H5Aopen(fid, name, H5P_DEFAULT), H5Aclose);
   Hid type(H5Aget_type(attr.get()), H5Tclose);
   Hid space(H5Aget_space(attr.get()), H5Sclose);
   if (!attr.ok() || !type.ok() || !space.ok())
     throw_dataset_error(file, name, "cannot open attribute: " + reason());
-  // any integer width: h5py stores Python ints as int64
-  if (H5Tget_class(type.get()) != H5T_INTEGER) {
-    throw_dataset_error(file, name, "wrong dtype", "integer", describe_type(type.get()));
-  }
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
-    throw_dataset_error(file, name, "wrong shape", "a scalar",
+  if (H5Tget_class(type.get()) != type_class)
+    throw_dataset_error(file, name, "wrong dtype", dtype, describe_type(type.get()));
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    throw_dataset_error(file, name, "wrong shape", shape,
                         fmt::format("{} values", H5Sget_simple_extent_npoints(space.get())));
-  }
+  return {std::move(attr), std::move(type), std::move(space)};
+}
+}  // namespace
+
+std::int32_t read_int_attr(hid_t fid, const std::string& file, const char* name) {
+  // any integer width: h5py stores Python ints as int64
+  const ScalarAttr a = open_scalar_attr(fid, file, name, H5T_INTEGER, "integer", "a scalar");
+  const Hid& attr = a.attr;
   std::int64_t v = 0;
   if (H5Aread(attr.get(), H5T_NATIVE_INT64, &v) < 0)
     throw_dataset_error(file, name, "cannot read: " + reason());
@@ -181,19 +192,8 @@ std::int32_t read_int_attr(hid_t fid, const std::string& file, const char* name)
 }
 
 std::string read_string_attr(hid_t fid, const std::string& file, const char* name) {
-  if (H5Aexists(fid, name) <= 0) throw_dataset_error(file, name, "missing attribute");
-  Hid attr(H5Aopen(fid, name, H5P_DEFAULT), H5Aclose);
-  Hid type(H5Aget_type(attr.get()), H5Tclose);
-  Hid space(H5Aget_space(attr.get()), H5Sclose);
-  if (!attr.ok() || !type.ok() || !space.ok())
-    throw_dataset_error(file, name, "cannot open attribute: " + reason());
-  if (H5Tget_class(type.get()) != H5T_STRING) {
-    throw_dataset_error(file, name, "wrong dtype", "string", describe_type(type.get()));
-  }
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
-    throw_dataset_error(file, name, "wrong shape", "a scalar string",
-                        fmt::format("{} values", H5Sget_simple_extent_npoints(space.get())));
-  }
+  const ScalarAttr a = open_scalar_attr(fid, file, name, H5T_STRING, "string", "a scalar string");
+  const Hid &attr = a.attr, &type = a.type;
   const htri_t variable = H5Tis_variable_str(type.get());
   if (variable > 0) {
     Hid mem(H5Tcopy(H5T_C_S1), H5Tclose);

@@ -40,6 +40,7 @@ class Hid {
   ~Hid() { close(); }
   Hid(const Hid&) = delete;
   Hid& operator=(const Hid&) = delete;
+  Hid(Hid&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
 
   hid_t get() const noexcept { return id_; }
   bool ok() const noexcept { return id_ >= 0; }

@@ -9,9 +9,12 @@
 #include <cstdint>
 #include <cstring>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "engine/core/rng.hpp"
 #include "engine/data/dataset.hpp"
+#include "engine/learners/learner.hpp"
 #include "engine/memory/arena.hpp"
 #include "engine/rl/rl_batch.hpp"
 
@@ -33,6 +36,13 @@ class MetaBatch {
         rl_(rl::RlBatch::allocate(arena, D::kMaxRlRows, S, A, "rl")),
         rows_(arena.alloc_zeroed<std::uint32_t>(kSampleRows, "s.rows")),
         drawn_(rl::RlBatch::allocate(arena, kSampleRows, S, A, "s")) {}
+
+  // Steps 1-2 whole: T tasks, N context rows and B RL rows of each (into context() and rl()).
+  void sample_step(std::span<const TaskBuffer* const> train, int T, int N, int B) noexcept {
+    draw_tasks(static_cast<int>(train.size()), T);
+    sample_context(train, T, N);
+    sample_rl(train, T, B, rl_);
+  }
 
   // Partial Fisher-Yates over the n_train training slots (mb_replace = false).
   void draw_tasks(int n_train, int T) noexcept {
@@ -81,11 +91,14 @@ class MetaBatch {
   // the step's own RL batch
   const rl::RlBatch& rl() const noexcept { return rl_; }
 
-  // the two streams' positions, for checkpoints (the learner saves them with its own)
-  Rng& task_stream() noexcept { return rng_tasks_; }
-  Rng& sample_stream() noexcept { return rng_sample_; }
-  const Rng& task_stream() const noexcept { return rng_tasks_; }
-  const Rng& sample_stream() const noexcept { return rng_sample_; }
+  // The checkpoint section "rng": this sampler's two streams, then the learner's noise stream.
+  std::vector<std::byte> streams_section(const Rng& noise) const {
+    return save_streams({&rng_tasks_, &rng_sample_, &noise});
+  }
+  void load_streams_section(std::span<const std::byte> bytes, Rng& noise,
+                            const std::string& source) {
+    load_streams(bytes, {&rng_tasks_, &rng_sample_, &noise}, source);
+  }
 
  private:
   void draw(const TaskBuffer& buffer, int n) noexcept {

@@ -84,9 +84,7 @@ class CsroLearner {
     MetaBatch<D>& batch = p_.batch;
 
     // 1-2. meta-batch without replacement, context batch, RL batch
-    batch.draw_tasks(static_cast<int>(train.size()), T);
-    batch.sample_context(train, T, N);
-    batch.sample_rl(train, T, B, batch.rl());
+    batch.sample_step(train, T, N, B);
 
     // 3. encoder over the context; z_t = mean_j e_tj; then 3-7 of the actor-critic
     const float* e = p_.encoder.encode(pool, batch.context(), T, N);
@@ -141,14 +139,14 @@ class CsroLearner {
     Sac::put_net(put, "encoder", p_.encoder.net());
     Sac::put_net(put, "club", p_.club.net());
     p_.ac.save_state(put);
-    put("rng", save_streams({&p_.batch.task_stream(), &p_.batch.sample_stream(), &noise_}));
+    put("rng", p_.batch.streams_section(noise_));
   }
   template <class Get>
   void load_state(Get&& get, const std::string& source) {
     Sac::get_net(get, "encoder", p_.encoder.net(), source);
     Sac::get_net(get, "club", p_.club.net(), source);
     p_.ac.load_state(get, source);
-    load_streams(get("rng"), {&p_.batch.task_stream(), &p_.batch.sample_stream(), &noise_}, source);
+    p_.batch.load_streams_section(get("rng"), noise_, source);
   }
 
   const Arena& arena() const noexcept { return arena_; }

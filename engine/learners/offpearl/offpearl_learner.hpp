@@ -65,9 +65,7 @@ class OffPearlLearner {
     MetaBatch<D>& batch = p_.batch;
 
     // 1-2. meta-batch without replacement, context batch, RL batch
-    batch.draw_tasks(static_cast<int>(train.size()), T);
-    batch.sample_context(train, T, N);
-    batch.sample_rl(train, T, B, batch.rl());
+    batch.sample_step(train, T, N, B);
 
     // 3. the task posteriors and a sample z of each; BRAC's extra batches get fresh samples, as
     // the reference redraws them
@@ -120,13 +118,13 @@ class OffPearlLearner {
   void save_state(Put&& put) const {
     Sac::put_net(put, "pearl_encoder", p_.encoder.net());
     p_.ac.save_state(put);
-    put("rng", save_streams({&p_.batch.task_stream(), &p_.batch.sample_stream(), &noise_}));
+    put("rng", p_.batch.streams_section(noise_));
   }
   template <class Get>
   void load_state(Get&& get, const std::string& source) {
     Sac::get_net(get, "pearl_encoder", p_.encoder.net(), source);
     p_.ac.load_state(get, source);
-    load_streams(get("rng"), {&p_.batch.task_stream(), &p_.batch.sample_stream(), &noise_}, source);
+    p_.batch.load_streams_section(get("rng"), noise_, source);
   }
 
   const Arena& arena() const noexcept { return arena_; }
