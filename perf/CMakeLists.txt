@@ -11,7 +11,8 @@ add_executable(csro_bench
   main.cpp harness.cpp machine.cpp peak.cpp peak_scalar.cpp bench_kernels.cpp bench_nets.cpp
   bench_trainer.cpp ours_nets.cpp eigen_nets.cpp bench_envs.cpp)
 csro_target_defaults(csro_bench)
-target_link_libraries(csro_bench PRIVATE csro_engine csro_envs nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(csro_bench PRIVATE csro_engine csro_envs nlohmann_json::nlohmann_json Threads::Threads
+  ${CMAKE_DL_LIBS})  # machine.cpp asks the dynamic linker which BLAS provides sgemm_ (dlsym, dladdr)
 target_compile_definitions(csro_bench PRIVATE CSRO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 # the perf binary is always warning-clean, whatever CSRO_WARNINGS_AS_ERRORS says
 set_target_properties(csro_bench PROPERTIES COMPILE_WARNING_AS_ERROR ON)

@@ -1,6 +1,7 @@
 // The run: options, the figures collected so far, the measured peaks, the output tables.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,9 @@ struct Context {
   Table net_table{{"benchmark", "ours us", "ours GFLOP/s", "% peak", "eigen us", "torch us",
                    "eigen/ours", "torch/ours", "target", "met"}};
   Table check_table{{"target", "figure", "value", "met"}};
+  // non-empty when libtorch ran on a BLAS that makes its ratios no fair baseline (the reference
+  // BLAS, or one we could not identify): printed beside every torch ratio (MachineInfo)
+  std::string torch_ratio_note;
 
   // Percentages of peak are filled in at the end (finish_percentages), after the peak has been
   // measured a second time: the figure is the better of the two, so a load spike during one
@@ -48,9 +52,22 @@ void bench_envs(Context& ctx);       // env steps/s of the Box2D robots beside r
 void bench_csro_step(Context& ctx);  // bench_trainer.cpp
 void check_csro_step(Context& ctx);  // after finish_percentages
 
+// The BLAS that provides sgemm_ in this process (the one libtorch's dense products call), asked
+// of the dynamic linker at run time: Debian's libtorch links libblas.so.3, which is netlib's
+// reference BLAS unless an alternative (OpenBLAS, BLIS, ...) is installed.
+struct BlasInfo {
+  std::string library;            // OpenBLAS's build string, "reference BLAS (netlib)", ...
+  std::string path;               // the object providing sgemm_ as loaded ("" when none)
+  std::string real_path;          // the same through symlinks (Debian's alternatives)
+  std::optional<bool> optimised;  // false: the reference BLAS; nullopt: unidentified
+};
+BlasInfo loaded_blas();
+
 // "machine": cpu model, cores, active kernel variant, compiler, build type, ...
 struct MachineInfo {
-  std::string cpu, compiler, build_type, kernels_active, kernels_compiled, eigen, torch, blas;
+  std::string cpu, compiler, build_type, kernels_active, kernels_compiled, eigen, torch;
+  std::optional<BlasInfo> torch_blas;  // only when libtorch is in the build
+  std::string torch_ratio_note;        // "" when the torch ratios are fair (or there are none)
   std::string date, loadavg, command;
   int cores = 0;
 };

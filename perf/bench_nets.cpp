@@ -118,10 +118,14 @@ void record(Context& ctx, const std::string& key, const Row& r, double flops, in
     if (flops > 0.0) ctx.figures.set("torch_" + key + "_gflops", flops / (r.torch * 1e3));
     if (r.ours > 0.0) ctx.figures.set("ratio_torch_over_ours_" + key + "_x", r.torch / r.ours);
   }
+  // a torch ratio measured on a BLAS that is no fair baseline carries the note's mark (main.cpp
+  // prints the note under the table)
+  std::string torch_ratio = ratio_or_dash(r.torch, r.ours);
+  if (torch_ratio != "-" && !ctx.torch_ratio_note.empty()) torch_ratio += " *";
   const Target t = target_for(key);
   const std::size_t row = ctx.net_table.row(
       {key, us_or_dash(r.ours), gflops, "-", us_or_dash(r.eigen), us_or_dash(r.torch),
-       ratio_or_dash(r.eigen, r.ours), ratio_or_dash(r.torch, r.ours), t.text, met(r.ours, t)});
+       ratio_or_dash(r.eigen, r.ours), torch_ratio, t.text, met(r.ours, t)});
   if (r.ours > 0.0 && flops > 0.0)
     ctx.pending_pct.push_back(
         {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});

@@ -1,6 +1,8 @@
 // csro_bench: kernels per variant against the measured FMA peak, the nets' train steps against
 // plain Eigen and (when installed) libtorch, all in one run. Prints the tables; --json FILE also
-// writes {"figures": {name: value}, "machine": {...}}. See perf/README.md.
+// writes {"figures": {name: value}, "torch_ratio_note": ..., "machine": {..., "torch_blas": ...}}:
+// the BLAS libtorch actually ran on, and why its ratios are no baseline when it is the reference
+// one. See perf/README.md.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -113,6 +115,20 @@ int main(int argc, char** argv) {
               m.cpu.c_str(), m.cores, m.kernels_active.c_str(), m.kernels_compiled.c_str(),
               m.compiler.c_str(), m.build_type.c_str(), m.eigen.c_str(),
               m.torch.empty() ? "not built" : m.torch.c_str());
+  if (m.torch_blas) {
+    const BlasInfo& b = *m.torch_blas;
+    std::string where = b.path;
+    if (b.real_path != b.path) where += " -> " + b.real_path;
+    const char* optimised = b.optimised == true    ? "optimised"
+                            : b.optimised == false ? "NOT optimised"
+                                                   : "optimised: unknown";
+    std::printf("torch blas: %s%s%s, %s\n", b.library.c_str(), where.empty() ? "" : ", ",
+                where.c_str(), optimised);
+  } else {
+    std::printf("torch blas: no torch baseline measured (libtorch not in this build)\n");
+  }
+  if (!m.torch_ratio_note.empty()) std::printf("WARNING: %s\n", m.torch_ratio_note.c_str());
+  ctx.torch_ratio_note = m.torch_ratio_note;
   std::printf("loadavg at start: %s\n\n", m.loadavg.c_str());
   std::fflush(stdout);
 
@@ -139,7 +155,10 @@ int main(int argc, char** argv) {
     std::printf(
         "(eigen/ours, torch/ours: how many times longer the baseline takes; > 1 = ours faster."
         " GFLOP/s counts the three dense products per layer; %% peak is of the active"
-        " variant's FMA peak at the same thread count)\n\n");
+        " variant's FMA peak at the same thread count)\n");
+    if (!ctx.torch_ratio_note.empty())
+      std::printf("* torch/ours: %s\n", ctx.torch_ratio_note.c_str());
+    std::printf("\n");
   }
   if (!ctx.check_table.empty()) std::printf("%s\n", show(ctx.check_table).c_str());
 
@@ -147,6 +166,25 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     j["figures"] = nlohmann::json::object();
     for (const auto& [name, v] : ctx.figures.all()) j["figures"][name] = v;
+    // beside the figures: what the ratio_torch_over_ours_* (and torch_*_scaling_x) are worth
+    if (m.torch.empty())
+      j["torch_ratio_note"] =
+          "no torch baseline measured: libtorch is not in this build (./setup.sh --with-torch)";
+    else if (!m.torch_ratio_note.empty())
+      j["torch_ratio_note"] = m.torch_ratio_note;
+    else
+      j["torch_ratio_note"] = nullptr;
+    nlohmann::json torch_blas = nullptr;
+    if (m.torch_blas) {
+      const BlasInfo& b = *m.torch_blas;
+      torch_blas = {
+          {"library", b.library},
+          {"path", b.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(b.path)},
+          {"real_path",
+           b.real_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(b.real_path)},
+          {"optimised", b.optimised ? nlohmann::json(*b.optimised) : nlohmann::json(nullptr)}};
+      if (!m.torch_ratio_note.empty()) torch_blas["torch_ratio_note"] = m.torch_ratio_note;
+    }
     j["machine"] = {{"cpu", m.cpu},
                     {"cores", m.cores},
                     {"kernel_variant", m.kernels_active},
@@ -155,7 +193,7 @@ int main(int argc, char** argv) {
                     {"build_type", m.build_type},
                     {"eigen", m.eigen},
                     {"torch", m.torch.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.torch)},
-                    {"blas", m.blas},
+                    {"torch_blas", torch_blas},
                     {"date", m.date},
                     {"loadavg_at_start", m.loadavg},
                     {"command", m.command},
