@@ -83,11 +83,14 @@ constexpr bool unique_and_same_sizes(const std::array<EnvInfo, N>& all) {
 }
 template <std::size_t N>
 constexpr bool match_robots(const std::array<EnvInfo, N>& all) {
+  // by value, not through find_robot's pointer: GCC's UBSan builds cannot fold a pointer's
+  // comparison with nullptr in a constant expression
   for (const EnvInfo& e : all) {
-    const RobotInfo* robot = find_robot(e.name);
-    if (robot == nullptr || robot->latent != e.latent ||
-        robot->next_obs_in_context != e.next_obs_in_context)
-      return false;
+    bool matched = false;
+    for (const RobotInfo& robot : kRobotInfos)
+      matched = matched || (robot.name == e.name && robot.latent == e.latent &&
+                            robot.next_obs_in_context == e.next_obs_in_context);
+    if (!matched) return false;
   }
   for (const RobotInfo& robot : kRobotInfos) {
     bool built = false;
