@@ -3,6 +3,7 @@
 // dataset's config hash), so their bytes must not change for an existing config.
 #include <algorithm>
 #include <system_error>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -17,18 +18,24 @@ namespace fs = std::filesystem;
 namespace {
 
 // Every field in schema order, one [table] block each; `hashed_only` keeps the fields that change
-// results, a non-empty `tables` only those tables.
+// results (a Hash::unless_default field only when it is not at its default), a non-empty
+// `tables` only those tables.
 std::string canonical(const Config& config, bool hashed_only,
                       std::span<const std::string_view> tables) {
   // fields_of needs a mutable Config to point into; this copy is only read
-  Config copy = config;
+  Config copy = config, default_config;
+  const std::vector<Field> defaults = fields_of(default_config);
   std::string out;
   std::string_view current;
-  for (const Field& f : fields_of(copy)) {
+  const std::vector<Field> fields = fields_of(copy);
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const Field& f = fields[i];
     const std::string_view key = f.key;
     const std::size_t dot = key.find('.');
     const std::string_view table = key.substr(0, dot);
     if (hashed_only && !f.hashed) continue;
+    if (hashed_only && f.hashed_unless_default && value_text(f) == value_text(defaults[i]))
+      continue;
     if (!tables.empty() && std::find(tables.begin(), tables.end(), table) == tables.end()) continue;
     if (table != current) {
       if (!current.empty()) out += '\n';

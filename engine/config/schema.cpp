@@ -68,7 +68,8 @@ Field& FieldList::push(std::string_view name, Kind kind, void* target, Hash h) {
   f.key = table_ + "." + std::string(name);
   f.kind = kind;
   f.target = target;
-  f.hashed = h == Hash::yes;
+  f.hashed = h != Hash::no;
+  f.hashed_unless_default = h == Hash::unless_default;
   return f;
 }
 
@@ -108,6 +109,10 @@ std::vector<Field> fields_of(Config& c) {
   {
     FieldList f(out, "algo");
     describe(c.algo, f);
+  }
+  {
+    FieldList f(out, "corro");
+    describe(c.corro, f);
   }
   {
     FieldList f(out, "data");

@@ -42,7 +42,9 @@ struct Length {
 };
 // Fields that do not change what a run computes (thread count, output directory) stay out of
 // the config hash, so a run resumed with more threads or from a moved directory still matches.
-enum class Hash : std::uint8_t { yes, no };
+// unless_default: a key added after runs were pinned enters the hash only when it differs from
+// its default, so every earlier config keeps its hash (and its run directories stay resumable).
+enum class Hash : std::uint8_t { yes, no, unless_default };
 
 // One key of the schema, pointing into a Config instance.
 struct Field {
@@ -54,6 +56,7 @@ struct Field {
   std::vector<std::string> choices;
   Length length{0, 0};
   bool hashed = true;
+  bool hashed_unless_default = false;  // Hash::unless_default
 
   // "integer in [1, 1024]", "one of \"box2d\", \"ode\"", "array of 3 integers in [0, 1e9]" ...
   std::string expected() const;
@@ -320,11 +323,61 @@ inline void describe(UtilConfig& c, FieldList& f) {
   f.add("out_dir", c.out_dir, {}, Hash::no);
 }
 
+// ---- [corro]: the CORRO learner (../shared/spec/baselines.md section 4) -----------------------
+// Read only with algo.name = "corro". Every key is Hash::unless_default (added after other
+// learners' runs were pinned). The net widths are compiled (learners/corro/corro_learner.hpp):
+// one size for every env, the largest of CORRO's own configs (4.6), as 4.7 proposes.
+
+struct CorroConfig {
+  std::string negatives =
+      "generative";         ///< stage 2 negatives: CVAE prior samples, or reward_randomize
+  double reward_std = 0.5;  ///< sigma_r of reward_randomize (4.3)
+  std::string aggregator =
+      "selfattn";            ///< z from the N embeddings: selfattn (softmax of w.e + b) | mean
+  int encoder_hidden = 128;  ///< H_e of the transition encoder (compiled)
+  int cvae_hidden = 128;     ///< H_c (compiled)
+  int cvae_latent = 64;      ///< Z_c (compiled)
+  double cvae_beta = 0.2;    ///< weight of the CVAE's KL term (4.2)
+  double cvae_lr = 3e-4;
+  int cvae_batch = 128;
+  double cvae_epochs = 100;      ///< passes over the pooled training transitions
+  int nce_batch = 64;            ///< b queries per InfoNCE update (4.3)
+  int nce_negatives = 16;        ///< M negatives per query
+  double nce_temperature = 0.1;  ///< tau
+  double encoder_lr = 3e-4;
+  std::int64_t nce_updates =
+      -1;  ///< -1: as many as the RL stage's updates (CORRO's 200k = 1000 x 200)
+  double aggregator_lr = 3e-4;  ///< Adam on the aggregator's (w, b), through L_Q only (4.4)
+
+  bool operator==(const CorroConfig&) const = default;
+};
+
+inline void describe(CorroConfig& c, FieldList& f) {
+  constexpr Hash h = Hash::unless_default;
+  f.add("negatives", c.negatives, {"generative", "reward_randomize"}, h);
+  f.add("reward_std", c.reward_std, {0.0, 1e9}, h);
+  f.add("aggregator", c.aggregator, {"selfattn", "mean"}, h);
+  f.add("encoder_hidden", c.encoder_hidden, {1, 16'384}, h);
+  f.add("cvae_hidden", c.cvae_hidden, {1, 16'384}, h);
+  f.add("cvae_latent", c.cvae_latent, {1, 4096}, h);
+  f.add("cvae_beta", c.cvae_beta, {0.0, 1e9}, h);
+  f.add("cvae_lr", c.cvae_lr, {0.0, 1.0, true}, h);
+  f.add("cvae_batch", c.cvae_batch, {1, 1024}, h);
+  f.add("cvae_epochs", c.cvae_epochs, {0.0, 1e9}, h);
+  f.add("nce_batch", c.nce_batch, {1, 128}, h);
+  f.add("nce_negatives", c.nce_negatives, {1, 32}, h);
+  f.add("nce_temperature", c.nce_temperature, {0.0, 1e9, true}, h);
+  f.add("encoder_lr", c.encoder_lr, {0.0, 1.0, true}, h);
+  f.add("nce_updates", c.nce_updates, {-1, kBig}, h);
+  f.add("aggregator_lr", c.aggregator_lr, {0.0, 1.0, true}, h);
+}
+
 // ---- the whole config ----------------------------------------------------------------------
 
 struct Config {
   EnvConfig env;
   AlgoConfig algo;
+  CorroConfig corro;
   DataConfig data;
   CollectConfig collect;
   UtilConfig util;
@@ -333,7 +386,7 @@ struct Config {
 };
 
 // Table names in file order.
-inline constexpr std::string_view kTables[] = {"env", "algo", "data", "collect", "util"};
+inline constexpr std::string_view kTables[] = {"env", "algo", "corro", "data", "collect", "util"};
 
 // Every field of `c`, in file order (table by table, members in declaration order).
 std::vector<Field> fields_of(Config& c);
