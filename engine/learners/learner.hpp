@@ -4,7 +4,7 @@
 //
 // A learner owns its nets, its arena, its RNG streams, and:
 //   static check_config(cfg, file)   the run-time sizes fit this instantiation (throws csro::Error)
-//   static arena_bytes(algo)         its arena's size: a dry run of its allocations
+//   static arena_bytes(cfg)          its arena's size: a dry run of its allocations
 //   (Arena::measure),
 //                                    pinned per env by tests/engine/learners/test_arena_budget.cpp
 //   Learner(cfg, seed)               nets initialised from the "train.init" stream
@@ -13,6 +13,9 @@
 //   save_state(put) / load_state(get, source)   every learned number and RNG position, by section
 //   prior_z, infer_z, act            the agent at meta-test time (eval/protocols.hpp)
 //   arena()                          its budget, for the arena-budget test
+// and, for a learner trained in stages before its steps (CORRO), kStages (their names) with
+//   stage_updates(s, train), begin_stage(s), stage_step(s, pool, train) -> loss,
+//   end_stage(s, final loss)         run by the pipeline, checkpointed after each stage
 #pragma once
 
 #include <algorithm>
@@ -62,7 +65,7 @@ concept MetaLearner = requires(L& l, const L& cl, ThreadPool& pool,
   { L::kColumns.size() } -> std::convertible_to<std::size_t>;
   { l.step(pool, train).values() } -> std::same_as<std::array<float, L::kColumns.size()>>;
   L::check_config(cfg, std::string());
-  { L::arena_bytes(cfg.algo) } -> std::same_as<std::size_t>;
+  { L::arena_bytes(cfg) } -> std::same_as<std::size_t>;
   cl.prior_z(rng, out);
   l.infer_z(pool, in, 0, rng, out);
   l.act(pool, in, in, true, rng, out);
@@ -70,8 +73,10 @@ concept MetaLearner = requires(L& l, const L& cl, ThreadPool& pool,
 };
 
 // Throws unless the config's run-time sizes fit D; the checks every learner shares.
+// context_layout: whether algo.use_next_obs_in_context must match D's rows (a learner whose rows
+// always hold s' passes false).
 template <class D>
-void check_sizes(const config::Config& cfg, const std::string& file) {
+void check_sizes(const config::Config& cfg, const std::string& file, bool context_layout = true) {
   auto fail = [&](const char* key, const std::string& expected, long long found) {
     throw Error({.file = file, .key = key, .expected = expected, .found = std::to_string(found)});
   };
@@ -81,7 +86,7 @@ void check_sizes(const config::Config& cfg, const std::string& file) {
   if (a.net_size != D::H) fail("algo.net_size", std::to_string(D::H) + " (compiled)", a.net_size);
   if (a.encoder_size != D::EH)
     fail("algo.encoder_size", std::to_string(D::EH) + " (compiled)", a.encoder_size);
-  if (a.use_next_obs_in_context != D::kNextObs)
+  if (context_layout && a.use_next_obs_in_context != D::kNextObs)
     fail("algo.use_next_obs_in_context", D::kNextObs ? "true (compiled)" : "false (compiled)",
          a.use_next_obs_in_context);
   if (a.meta_batch > D::kMaxTasks)

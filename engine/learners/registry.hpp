@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "engine/config/schema.hpp"
+#include "engine/learners/corro/corro_learner.hpp"
 #include "engine/learners/csro/csro_learner.hpp"
 #include "engine/learners/offpearl/offpearl_learner.hpp"
 
@@ -47,9 +48,17 @@ struct OffPearlRegistration {
   static config::Config configure(config::Config c) { return c; }
 };
 
+struct CorroRegistration {
+  static constexpr std::string_view kName = "corro", kSummary = "CORRO (CVAE negatives, InfoNCE)";
+  template <class D>
+  using Learner = CorroLearner<D>;
+  static config::Config configure(config::Config c) { return c; }
+};
+
 template <class... R>
 struct Registrations {};
-using Registered = Registrations<CsroRegistration, FocalRegistration, OffPearlRegistration>;
+using Registered =
+    Registrations<CsroRegistration, FocalRegistration, OffPearlRegistration, CorroRegistration>;
 
 // Calls f(std::type_identity<R>{}) for the registration named `name`; false when there is none.
 template <class F>

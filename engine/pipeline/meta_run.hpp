@@ -10,6 +10,7 @@
 // Wall-clock figures go to timing.csv and results.json only, never into the compared files.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -48,6 +49,12 @@ std::string progress_header() {
   return h + "\n";
 }
 
+// A learner trained in stages before its steps (learners/learner.hpp)
+template <class L>
+concept StagedLearner = requires {
+  L::kStages.size();
+};
+
 // E: the env trained on; R: the learner's registration (learners/registry.hpp).
 template <class E, class R>
 class MetaRun {
@@ -81,6 +88,8 @@ class MetaRun {
     EvalSummary last;
     const fs::path ckpt = dir_ / "checkpoints" / "latest.ckpt";
     if (fs::exists(ckpt)) resume(ckpt, iteration, progress, jsonl, last);
+    if constexpr (StagedLearner<Learner>)
+      train_stages(ckpt, train, show_progress, progress, jsonl, last);
 
     const int iters = cfg_.algo.num_iterations, steps = cfg_.algo.num_train_steps_per_itr;
     Progress bar("train", static_cast<std::uint64_t>(iters) * steps,
@@ -122,6 +131,47 @@ class MetaRun {
     write_file_atomic(dir_ / "timing.csv", timing);
     wall_seconds_ = seconds(started, std::chrono::steady_clock::now());
     return last;
+  }
+
+  // The learner's stages before its steps (CORRO's CVAE and InfoNCE), from the first one not yet
+  // done; a checkpoint after each, so a killed run restarts the stage it was in. stages.csv logs
+  // each stage's loss, averaged over windows of about 1% of its updates.
+  void train_stages(const fs::path& ckpt, std::span<const TaskBuffer* const> train,
+                    bool show_progress, const std::string& progress, const std::string& jsonl,
+                    const EvalSummary& last) {
+    if (stage_log_.empty()) stage_log_ = "stage,update,loss\n";
+    std::string timing = "stage,seconds\n";
+    for (; stages_done_ < static_cast<int>(Learner::kStages.size()); ++stages_done_) {
+      const int s = stages_done_;
+      const std::string_view name = Learner::kStages[static_cast<std::size_t>(s)];
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::int64_t updates = learner_->stage_updates(s, train);
+      const std::int64_t window = std::max<std::int64_t>(1, updates / 100);
+      Progress bar(std::string(name), static_cast<std::uint64_t>(updates),
+                   show_progress ? stderr : nullptr);
+      learner_->begin_stage(s);
+      double sum = 0.0;
+      float final_loss = 0.0f;
+      for (std::int64_t u = 0; u < updates; ++u) {
+        sum += learner_->stage_step(s, pool_, train);
+        if ((u + 1) % window == 0 || u + 1 == updates) {
+          const std::int64_t n = (u + 1) % window == 0 ? window : (u + 1) % window;
+          final_loss = static_cast<float>(sum / static_cast<double>(n));
+          stage_log_ += fmt::format("{},{},{}\n", name, u + 1, final_loss);
+          sum = 0.0;
+          bar.update(static_cast<std::uint64_t>(u + 1), fmt::format("loss {:.3g}", final_loss));
+        }
+      }
+      bar.finish();
+      learner_->end_stage(s, final_loss);
+      write_file_atomic(dir_ / "stages.csv", stage_log_);
+      stages_done_ = s + 1;
+      checkpoint(ckpt, 0, progress, jsonl, last);
+      stages_done_ = s;  // the loop's increment
+      timing += fmt::format("{},{:.3f}\n", name, seconds(t0, std::chrono::steady_clock::now()));
+    }
+    if (timing.find('\n') + 1 < timing.size())  // wall times stay out of compared files
+      write_file_atomic(dir_ / "stages_timing.csv", timing);
   }
 
   double wall_seconds() const { return wall_seconds_; }
@@ -183,6 +233,12 @@ class MetaRun {
     files.put_string(progress);
     files.put_string(jsonl);
     w.add("files", files);
+    if constexpr (StagedLearner<Learner>) {
+      SectionWriter stages;
+      stages.put<std::int64_t>(stages_done_);
+      stages.put_string(stage_log_);
+      w.add("stages", stages);
+    }
     SectionWriter scores;
     for (const auto& ts : last.per_task) {
       scores.put<std::int32_t>(ts.task);
@@ -205,6 +261,13 @@ class MetaRun {
     progress = files.get_string();
     jsonl = files.get_string();
     files.finish();
+    if constexpr (StagedLearner<Learner>) {
+      auto stages = c.reader("stages");
+      stages_done_ = static_cast<int>(stages.template get<std::int64_t>());
+      stage_log_ = stages.get_string();
+      stages.finish();
+      write_file_atomic(dir_ / "stages.csv", stage_log_);
+    }
     auto scores = c.reader("last_eval");
     last.per_task.resize(split_.eval.size());
     for (auto& ts : last.per_task) {
@@ -226,6 +289,8 @@ class MetaRun {
   TaskSplit split_;
   TaskData data_;
   std::unique_ptr<Learner> learner_;
+  int stages_done_ = 0;    // a staged learner's stages finished (checkpointed)
+  std::string stage_log_;  // stages.csv
   double wall_seconds_ = 0;
 };
 

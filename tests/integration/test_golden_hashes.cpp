@@ -32,9 +32,9 @@ namespace {
 const fs::path kGoldenDir = fs::path(CSRO_SOURCE_DIR) / "tests" / "golden";
 const fs::path kRecord = kGoldenDir / "hashes.txt";
 
-// in order: the offpearl run reuses the sac run's collection (data.dir)
+// in order: the offpearl and corro runs reuse the sac run's collection (data.dir)
 const std::vector<std::string> kRuns = {"point_robot_sac", "point_robot_offpearl",
-                                        "cheetah_vel_brac", "ant_goal_ode"};
+                                        "point_robot_corro", "cheetah_vel_brac", "ant_goal_ode"};
 
 // (run, file) -> sha256
 using Hashes = std::map<std::pair<std::string, std::string>, std::string>;
@@ -82,10 +82,11 @@ std::vector<std::string> selected_runs() {
                     "CSRO_GOLDEN_RUNS: '", name, "' is not a golden run (tests/golden/*.toml)");
     out.push_back(name);
   }
-  // the offpearl run reads the sac run's collection
-  if (std::find(out.begin(), out.end(), "point_robot_offpearl") != out.end())
-    REQUIRE_MESSAGE(std::find(out.begin(), out.end(), "point_robot_sac") != out.end(),
-                    "CSRO_GOLDEN_RUNS: point_robot_offpearl needs point_robot_sac before it");
+  // the offpearl and corro runs read the sac run's collection
+  for (const char* reader : {"point_robot_offpearl", "point_robot_corro"})
+    if (std::find(out.begin(), out.end(), reader) != out.end())
+      REQUIRE_MESSAGE(std::find(out.begin(), out.end(), "point_robot_sac") != out.end(),
+                      "CSRO_GOLDEN_RUNS: ", reader, " needs point_robot_sac before it");
   return out;
 }
 

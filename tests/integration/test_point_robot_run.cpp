@@ -135,6 +135,40 @@ TEST_SUITE("integration") {
     }
   }
 
+  TEST_CASE("point robot run: corro killed in any stage and resumed gives the same bytes" *
+            doctest::test_suite("slow")) {
+    // long enough stages that the kills land in collection, the CVAE, InfoNCE or training
+    const std::vector<std::string> corro = {
+        "--set algo.name=corro",       "--set corro.cvae_batch=32",  "--set corro.nce_batch=8",
+        "--set corro.nce_negatives=4", "--set corro.cvae_epochs=30", "--set corro.nce_updates=300"};
+    const fs::path ref = scratch("corro_ref");
+    const Outcome r = run(command(ref, 2, corro));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::exists(ref / "stages.csv"));
+    const auto expected = fingerprint(ref);
+    for (int delay_ms : {600, 1200, 2000}) {
+      CAPTURE(delay_ms);
+      const fs::path dir = scratch("corro_kill" + std::to_string(delay_ms));
+      const pid_t pid = ::fork();
+      REQUIRE(pid >= 0);
+      if (pid == 0) {
+        ::execl("/bin/sh", "sh", "-c",
+                ("exec " + command(dir, 2, corro) + " >/dev/null 2>&1").c_str(),
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      ::kill(pid, SIGKILL);
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      const Outcome resumed = run(command(dir, 2, corro));
+      INFO(resumed.output);
+      REQUIRE(resumed.exit_code == 0);
+      CHECK(fingerprint(dir) == expected);
+    }
+  }
+
   TEST_CASE("point robot run: bad inputs give one clear error and exit non-zero") {
     const fs::path good = scratch("good");
     REQUIRE(run(command(good, 2, {})).exit_code == 0);

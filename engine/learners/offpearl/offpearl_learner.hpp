@@ -41,13 +41,13 @@ class OffPearlLearner {
 
   // The arena's size: a dry run of the allocations on a counting arena (the seed only keys the
   // RNG streams, which live outside the arena).
-  static std::size_t arena_bytes(const config::AlgoConfig& c) {
-    return Arena::measure("learner.offpearl", [&](Arena& a) { Parts p(a, c, 0); });
+  static std::size_t arena_bytes(const config::Config& cfg) {
+    return Arena::measure("learner.offpearl", [&](Arena& a) { Parts p(a, cfg.algo, 0); });
   }
 
   OffPearlLearner(const config::Config& cfg, std::uint64_t seed)
       : cfg_(cfg.algo),
-        arena_("learner.offpearl", arena_bytes(cfg_)),
+        arena_("learner.offpearl", arena_bytes(cfg)),
         p_(arena_, cfg_, seed),
         noise_(seed, "train.policy_noise", 0) {
     Rng init(seed, "train.init", 0);  // in the order of learner.hpp

@@ -23,21 +23,27 @@ const std::map<std::string, std::size_t> kBudget = {
     {"point_robot csro", 364142848},
     {"point_robot focal", 364142848},
     {"point_robot offpearl", 276262912},
+    {"point_robot corro", 234044864},
     {"cheetah_vel csro", 541635968},
     {"cheetah_vel focal", 541635968},
     {"cheetah_vel offpearl", 453668032},
+    {"cheetah_vel corro", 416101568},
     {"hopper_rand_params csro", 535856576},
     {"hopper_rand_params focal", 535856576},
     {"hopper_rand_params offpearl", 447936640},
+    {"hopper_rand_params corro", 407209280},
     {"walker_rand_params csro", 564048000},
     {"walker_rand_params focal", 564048000},
     {"walker_rand_params offpearl", 468481408},
+    {"walker_rand_params corro", 423585088},
     {"ant_goal csro", 547417408},
     {"ant_goal focal", 547417408},
     {"ant_goal offpearl", 459405312},
+    {"ant_goal corro", 424164672},
     {"humanoid_dir csro", 718377152},
     {"humanoid_dir focal", 718377152},
     {"humanoid_dir offpearl", 628941056},
+    {"humanoid_dir corro", 678589888},
 };
 
 // Checks every registered learner on env E; appends "{key, bytes}" lines to `measured`.
@@ -49,7 +55,7 @@ void check_env(csro::learners::Registrations<R...>, std::string& measured) {
   auto one = [&]<class Reg>(std::type_identity<Reg>) {
     using Learner = typename Reg::template Learner<D>;
     const std::string key = fmt::format("{} {}", E::kName, Reg::kName);
-    const std::size_t bytes = Learner::arena_bytes(Reg::configure(cfg).algo);
+    const std::size_t bytes = Learner::arena_bytes(Reg::configure(cfg));
     measured += fmt::format("    {{\"{}\", {}}},\n", key, bytes);
     CAPTURE(key);
     const auto it = kBudget.find(key);
@@ -77,6 +83,6 @@ TEST_SUITE("unit") {
     check_envs(csro::envs::EnvList{}, seen, measured);
     CHECK(seen.size() == 6);
     INFO("measured budgets:\n", measured);
-    CHECK(kBudget.size() == 6 * 3);
+    CHECK(kBudget.size() == 6 * 4);
   }
 }
