@@ -9,7 +9,8 @@
 namespace cfg = csro::config;
 
 TEST_SUITE("unit") {
-  TEST_CASE("config: [corro] keys at their defaults leave the hash as it was; a changed one moves it") {
+  TEST_CASE(
+      "config: [corro] keys at their defaults leave the hash as it was; a changed one moves it") {
     const std::string point = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
     const cfg::Config base = cfg::load_file(point);
     // the hash text holds no [corro] block at the defaults, the config.toml text does
