@@ -141,8 +141,7 @@ class MetaRun {
                     const EvalSummary& last) {
     if (stage_log_.empty()) stage_log_ = "stage,update,loss\n";
     std::string timing = "stage,seconds\n";
-    for (; stages_done_ < static_cast<int>(Learner::kStages.size()); ++stages_done_) {
-      const int s = stages_done_;
+    for (int s = stages_done_; s < static_cast<int>(Learner::kStages.size()); ++s) {
       const std::string_view name = Learner::kStages[static_cast<std::size_t>(s)];
       const auto t0 = std::chrono::steady_clock::now();
       const std::int64_t updates = learner_->stage_updates(s, train);
@@ -167,7 +166,6 @@ class MetaRun {
       write_file_atomic(dir_ / "stages.csv", stage_log_);
       stages_done_ = s + 1;
       checkpoint(ckpt, 0, progress, jsonl, last);
-      stages_done_ = s;  // the loop's increment
       timing += fmt::format("{},{:.3f}\n", name, seconds(t0, std::chrono::steady_clock::now()));
     }
     if (timing.find('\n') + 1 < timing.size())  // wall times stay out of compared files

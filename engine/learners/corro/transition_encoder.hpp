@@ -27,7 +27,7 @@ class TransitionEncoder {
     y_ = f(std::size_t{MaxTrainRows} * L, "nce.y");
     norms_ = f(MaxTrainRows, "nce.norms");
     grad_y_ = f(std::size_t{MaxTrainRows} * L, "nce.grad_y");
-    grad_x_ = f(std::size_t{MaxTrainRows} * L, "nce.grad_x");
+    grad_out_ = f(std::size_t{MaxTrainRows} * L, "nce.grad_out");
     frozen_ = f(std::size_t{MaxRows} * L, "encoded");
     frozen_norms_ = f(MaxRows, "encoded.norms");
   }
@@ -44,9 +44,9 @@ class TransitionEncoder {
     const std::ptrdiff_t keys = static_cast<std::ptrdiff_t>(b) * L, negs = 2 * keys;
     const float loss = losses::info_nce(b, m, L, y_, y_ + keys, y_ + negs, tau, grad_y_,
                                         grad_y_ + keys, grad_y_ + negs);
-    losses::l2_normalize_backward(rows, L, y_, norms_, grad_y_, grad_x_);
+    losses::l2_normalize_backward(rows, L, y_, norms_, grad_y_, grad_out_);
     net_.zero_grad();
-    net_.backward(pool, tape_, grad_x_, nullptr);
+    net_.backward(pool, tape_, grad_out_, nullptr);
     net_.adam_step(pool);
     return loss;
   }
@@ -62,7 +62,7 @@ class TransitionEncoder {
   Net net_;
   typename Net::template Tape<MaxTrainRows> tape_;
   typename Net::template Tape<MaxRows> frozen_tape_;
-  float *y_, *norms_, *grad_y_, *grad_x_, *frozen_, *frozen_norms_;
+  float *y_, *norms_, *grad_y_, *grad_out_, *frozen_, *frozen_norms_;
 };
 
 }  // namespace csro::learners
