@@ -1,4 +1,4 @@
-// Checkpoint container: the durable form of trainer state.
+// Checkpoint container: the durable form of a learner's state.
 //
 // Layout (little-endian, no padding):
 //

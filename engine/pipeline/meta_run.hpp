@@ -2,10 +2,10 @@
 // algo.num_iterations, evaluate the three protocols on the test tasks after every
 // algo.eval_every iterations, checkpoint, and write progress.csv, eval.jsonl and results.json.
 //
-// Durability: a checkpoint (checkpoints/latest.ckpt, written atomically) holds the trainer's
+// Durability: a checkpoint (checkpoints/latest.ckpt, written atomically) holds the learner's
 // full state, the iteration count and the text of progress.csv and eval.jsonl so far. Resuming
 // restores those files from the checkpoint, so a run killed at any moment and resumed ends with
-// the same bytes as an uninterrupted one: training randomness lives in the trainer's RNG streams
+// the same bytes as an uninterrupted one: training randomness lives in the learner's RNG streams
 // (saved), and every evaluation run has its own stream keyed by (seed, iteration, task, run).
 // Wall-clock figures go to timing.csv and results.json only, never into the compared files.
 #pragma once
