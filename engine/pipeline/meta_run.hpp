@@ -141,6 +141,7 @@ class MetaRun {
                     const EvalSummary& last) {
     if (stage_log_.empty()) stage_log_ = "stage,update,loss\n";
     std::string timing = "stage,seconds\n";
+    const int first_stage = stages_done_;
     for (int s = stages_done_; s < static_cast<int>(Learner::kStages.size()); ++s) {
       const std::string_view name = Learner::kStages[static_cast<std::size_t>(s)];
       const auto t0 = std::chrono::steady_clock::now();
@@ -168,8 +169,8 @@ class MetaRun {
       checkpoint(ckpt, 0, progress, jsonl, last);
       timing += fmt::format("{},{:.3f}\n", name, seconds(t0, std::chrono::steady_clock::now()));
     }
-    if (timing.find('\n') + 1 < timing.size())  // wall times stay out of compared files
-      write_file_atomic(dir_ / "stages_timing.csv", timing);
+    // wall times stay out of compared files; a resume after the last stage writes none
+    if (stages_done_ > first_stage) write_file_atomic(dir_ / "stages_timing.csv", timing);
   }
 
   double wall_seconds() const { return wall_seconds_; }

@@ -144,9 +144,17 @@ class SacBackbone {
     q2_.adam_step(pool);
     return loss;
   }
-  // dL/dx of Q1 and Q2 from update_q(.., true)
-  const float* q1_input_gradient() const noexcept { return g_.x1; }
-  const float* q2_input_gradient() const noexcept { return g_.x2; }
+  // After update_q(.., true): dL_Q/dz_t[d], the Q nets' input gradients in z's columns summed
+  // over task t's B rows (in double, row order), for a learner that trains z's source through Q.
+  double z_gradient(int t, int d, int B) const noexcept {
+    constexpr int W = S + A + L;
+    double g = 0.0;
+    for (int b = 0; b < B; ++b) {
+      const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
+      g += static_cast<double>(g_.x1[k * W + S + A + d]) + g_.x2[k * W + S + A + d];
+    }
+    return g;
+  }
 
   // steps 11-12: min Q on the new actions with the updated critics, the V step towards
   // min Q - log pi, and the Polyak target. Returns the V loss.

@@ -65,6 +65,21 @@ std::string command(const fs::path& out, int threads, const std::vector<std::str
   return cmd;
 }
 
+// Starts `cmd` in a shell and SIGKILLs it after delay_ms (or reaps it if it finished before).
+void kill_after(const std::string& cmd, int delay_ms) {
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+}
+
 }  // namespace
 
 TEST_SUITE("integration") {
@@ -117,17 +132,7 @@ TEST_SUITE("integration") {
     for (int delay_ms : {150, 700, 1500}) {
       CAPTURE(delay_ms);
       const fs::path dir = scratch("kill" + std::to_string(delay_ms));
-      const pid_t pid = ::fork();
-      REQUIRE(pid >= 0);
-      if (pid == 0) {
-        ::execl("/bin/sh", "sh", "-c", ("exec " + command(dir, 2, {}) + " >/dev/null 2>&1").c_str(),
-                static_cast<char*>(nullptr));
-        ::_exit(127);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-      ::kill(pid, SIGKILL);
-      int status = 0;
-      ::waitpid(pid, &status, 0);
+      kill_after(command(dir, 2, {}), delay_ms);
       const Outcome resumed = run(command(dir, 2, {}));
       INFO(resumed.output);
       REQUIRE(resumed.exit_code == 0);
@@ -150,18 +155,7 @@ TEST_SUITE("integration") {
     for (int delay_ms : {600, 1200, 2000}) {
       CAPTURE(delay_ms);
       const fs::path dir = scratch("corro_kill" + std::to_string(delay_ms));
-      const pid_t pid = ::fork();
-      REQUIRE(pid >= 0);
-      if (pid == 0) {
-        ::execl("/bin/sh", "sh", "-c",
-                ("exec " + command(dir, 2, corro) + " >/dev/null 2>&1").c_str(),
-                static_cast<char*>(nullptr));
-        ::_exit(127);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-      ::kill(pid, SIGKILL);
-      int status = 0;
-      ::waitpid(pid, &status, 0);
+      kill_after(command(dir, 2, corro), delay_ms);
       const Outcome resumed = run(command(dir, 2, corro));
       INFO(resumed.output);
       REQUIRE(resumed.exit_code == 0);

@@ -333,18 +333,9 @@ class CorroLearner {
   // dL_Q/dz_t = sum over task t's rows of the Q nets' input gradients in the z columns, through
   // the softmax into (w, b); one Adam step on them
   void train_aggregator(ThreadPool& pool, const float* e, int T, int N, int B) noexcept {
-    constexpr int Wd = S + A + L;
-    const float* g1 = p_.ac.sac.q1_input_gradient();
-    const float* g2 = p_.ac.sac.q2_input_gradient();
     for (int t = 0; t < T; ++t)
-      for (int d = 0; d < L; ++d) {
-        double g = 0.0;
-        for (int b = 0; b < B; ++b) {
-          const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
-          g += static_cast<double>(g1[k * Wd + S + A + d]) + g2[k * Wd + S + A + d];
-        }
-        p_.grad_z[t * L + d] = static_cast<float>(g);
-      }
+      for (int d = 0; d < L; ++d)
+        p_.grad_z[t * L + d] = static_cast<float>(p_.ac.sac.z_gradient(t, d, B));
     auto layer = p_.aggregator.template layer<0>();
     layer.db[0] =
         losses::attention_aggregate_backward(T, N, L, e, p_.weights, p_.grad_z, p_.grad_w);

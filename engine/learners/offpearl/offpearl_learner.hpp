@@ -148,18 +148,9 @@ class OffPearlLearner {
   // dL_Q/dz_t = sum over task t's rows of the Q nets' input gradients in the z columns, then
   // through z = mu + sqrt(var) eps into the posterior's gradients
   void add_q_gradient_to_posterior(int T, int B) noexcept {
-    constexpr int W = S + A + L;
-    const float* g1 = p_.ac.sac.q1_input_gradient();
-    const float* g2 = p_.ac.sac.q2_input_gradient();
     for (int t = 0; t < T; ++t)
-      for (int d = 0; d < L; ++d) {
-        double g = 0.0;
-        for (int b = 0; b < B; ++b) {
-          const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(t) * B + b;
-          g += static_cast<double>(g1[k * W + S + A + d]) + g2[k * W + S + A + d];
-        }
-        p_.encoder.add_z_gradient(t * L + d, g);
-      }
+      for (int d = 0; d < L; ++d)
+        p_.encoder.add_z_gradient(t * L + d, p_.ac.sac.z_gradient(t, d, B));
   }
 
   config::AlgoConfig cfg_;
