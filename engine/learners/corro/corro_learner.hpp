@@ -118,6 +118,7 @@ class CorroLearner {
         corro_(cfg.corro),
         seed_(seed),
         self_attention_(cfg.corro.aggregator == "selfattn"),
+        generative_(cfg.corro.negatives == "generative"),
         arena_("learner.corro", arena_bytes(cfg)),
         p_(arena_, cfg, seed),
         noise_(seed, "train.policy_noise", 0),
@@ -307,7 +308,7 @@ class CorroLearner {
         std::memcpy(p_.sa + j * (S + A), queries + static_cast<std::ptrdiff_t>(i) * C,
                     sizeof(float) * (S + A));
       }
-    if (corro_.negatives == "generative") {
+    if (generative_) {
       const float* gen = p_.cvae.generate(pool, p_.sa, b * m, stage_rng_);  // (s'~, r~) rows
       for (int j = 0; j < b * m; ++j) {
         float* row = negatives + static_cast<std::ptrdiff_t>(j) * C;
@@ -346,7 +347,7 @@ class CorroLearner {
   config::AlgoConfig algo_;
   config::CorroConfig corro_;
   std::uint64_t seed_;
-  bool self_attention_;
+  bool self_attention_, generative_;  // corro.aggregator, corro.negatives (read once)
   Arena arena_;
   Parts p_;
   Rng noise_;      // "train.policy_noise": a~'s eps and the dual critic's interpolation
