@@ -124,6 +124,7 @@ class MetaRun {
       write_file_atomic(dir_ / "eval.jsonl", jsonl);
       if (!last.trajectories.empty())
         write_file_atomic(dir_ / "trajectories.jsonl", last.trajectories);
+      if (!last.latents.empty()) write_file_atomic(dir_ / "latents.jsonl", last.latents);
       if ((iteration + 1) % cfg_.util.checkpoint_every == 0 || iteration + 1 == iters)
         checkpoint(ckpt, iteration + 1, progress, jsonl, last);
     }

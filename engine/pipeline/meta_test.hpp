@@ -3,6 +3,7 @@
 // task, run), so results do not depend on what ran before or on the thread count.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -15,6 +16,7 @@
 #include "engine/config/config.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
+#include "engine/eval/latent_probe.hpp"
 #include "engine/eval/protocols.hpp"
 #include "engine/pipeline/task_data.hpp"
 
@@ -31,6 +33,7 @@ struct EvalSummary {
   float mean[3] = {0, 0, 0};  // indexed by eval::Protocol
   std::string jsonl;          // one line per (task, protocol, run)
   std::string trajectories;   // final evaluation only: one line per test task (np_online, run 0)
+  std::string latents;        // final evaluation only: the latent probe (eval/latent_probe.hpp)
 
   float mean_of(eval::Protocol p) const noexcept { return mean[static_cast<int>(p)]; }
   // the means over per_task (0 when there are none)
@@ -97,6 +100,9 @@ EvalSummary meta_test(Learner& learner, ThreadPool& pool, const config::Config& 
   // the final evaluation keeps what np_online saw, for the context/trajectory plots
   const bool trace = iteration + 1 == cfg.algo.num_iterations;
   eval::Trace seen;
+  eval::LatentProbe<Learner> probe(
+      learner, pool, std::min(cfg.algo.num_steps_per_eval, Learner::Dims::kMaxEvalContext),
+      Learner::Dims::kNextObs);
   for (std::size_t i = 0; i < split.eval.size(); ++i) {
     TaskScores ts;
     ts.task = split.eval[i];
@@ -119,6 +125,11 @@ EvalSummary meta_test(Learner& learner, ThreadPool& pool, const config::Config& 
       ts.by_protocol[static_cast<int>(p)] = static_cast<float>(sum / cfg.algo.num_evals);
     }
     out.per_task.push_back(ts);
+    if (trace) {
+      Rng rng(static_cast<std::uint64_t>(cfg.util.seed), "eval.latents",
+              static_cast<std::uint64_t>(iteration) * 4096 + static_cast<std::uint64_t>(ts.task));
+      out.latents += probe.lines(*data.eval[i], iteration, ts.task, rng);
+    }
   }
   out.average();
   return out;

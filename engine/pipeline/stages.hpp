@@ -47,7 +47,7 @@ nlohmann::json results_json(const config::Config& cfg, const std::string& config
   }
   // what this results.json summarises, so a reader (csro report) can tell they belong together
   nlohmann::json files = nlohmann::json::object();
-  for (const char* name : {"progress.csv", "eval.jsonl", "trajectories.jsonl"})
+  for (const char* name : {"progress.csv", "eval.jsonl", "trajectories.jsonl", "latents.jsonl"})
     if (fs::exists(dir / name)) files[name] = sha256_file(dir / name);
   const nlohmann::json results = {
       {"env", std::string(E::kName)},

@@ -56,7 +56,7 @@ std::string results_without_wall_times(const fs::path& file) {
 }
 
 // What the record pins of one run: its datasets (wherever the collection lives), progress.csv,
-// eval.jsonl, the final checkpoint and results.json without wall times.
+// eval.jsonl, latents.jsonl, the final checkpoint and results.json without wall times.
 void fingerprint_run(const std::string& run, const fs::path& run_dir, const fs::path& data_dir,
                      Hashes& out) {
   std::vector<fs::path> datasets;
@@ -66,7 +66,7 @@ void fingerprint_run(const std::string& run, const fs::path& run_dir, const fs::
   REQUIRE_FALSE(datasets.empty());
   for (const auto& f : datasets)
     out[{run, "datasets/" + f.filename().string()}] = csro::sha256_file(f);
-  for (const char* f : {"progress.csv", "eval.jsonl", "checkpoints/latest.ckpt"})
+  for (const char* f : {"progress.csv", "eval.jsonl", "latents.jsonl", "checkpoints/latest.ckpt"})
     out[{run, f}] = csro::sha256_file(run_dir / f);
   out[{run, "results.json (no wall times)"}] = results_without_wall_times(run_dir / "results.json");
 }

@@ -16,8 +16,10 @@
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/data/hash.hpp"
+#include "engine/eval/latent_probe.hpp"
 #include "tests/support/cli_run.hpp"
 
 namespace fs = std::filesystem;
@@ -101,6 +103,21 @@ TEST_SUITE("integration") {
     CHECK(header.find("Average_NpOnlineReturn_all_test_tasks") != std::string::npos);
     CHECK(header.find("Average_OfflineReturn_all_test_tasks") != std::string::npos);
     CHECK(header.find("Average_OnlineReturn_all_test_tasks") != std::string::npos);
+    // the latent probe: per test task (2 6 10) one line from all its offline data, then one per
+    // kept label (100, 200), each with kProbeDraws z's of the latent size
+    std::ifstream latents(a / "latents.jsonl");
+    std::vector<nlohmann::json> lines;
+    for (std::string line; std::getline(latents, line);)
+      lines.push_back(nlohmann::json::parse(line));
+    REQUIRE(lines.size() == 9);
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      CAPTURE(i);
+      CHECK(lines[i]["task"] == std::vector<int>{2, 6, 10}[i / 3]);
+      CHECK(lines[i]["source"] == (i % 3 == 0 ? "offline" : "label"));
+      if (i % 3 != 0) CHECK(lines[i]["label"] == static_cast<int>(100 * (i % 3)));
+      CHECK(lines[i]["z"].size() == csro::eval::kProbeDraws);
+      CHECK(lines[i]["z"][0].size() == 20);
+    }
 
     const Outcome rb = run(command(b, 1, {}));
     INFO(rb.output);
