@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 #include <system_error>
@@ -12,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/config/config.hpp"
 #include "engine/core/csv.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/json_text.hpp"
@@ -165,9 +167,11 @@ Results parse_results_json(std::string_view text, const std::string& file) {
     const json& files = j["files"];
     if (!files.is_object()) bad(file, 0, "files", "an object of file name: sha256", shown(files));
     for (const auto& [name, v] : files.items()) {
-      const bool known =
-          name == "progress.csv" || name == "eval.jsonl" || name == "trajectories.jsonl";
-      if (!known) bad(file, 0, "files", "progress.csv, eval.jsonl or trajectories.jsonl", name);
+      const bool known = name == "progress.csv" || name == "eval.jsonl" ||
+                         name == "trajectories.jsonl" || name == "latents.jsonl";
+      if (!known)
+        bad(file, 0, "files", "progress.csv, eval.jsonl, trajectories.jsonl or latents.jsonl",
+            name);
       if (!v.is_string() || v.get<std::string>().size() != 64)
         bad(file, 0, "files." + name, "a sha256 in hex", shown(v));
       r.file_sha256.emplace_back(name, v.get<std::string>());
@@ -221,6 +225,9 @@ Curves parse_progress_csv(std::string_view text, const std::string& file) {
 
 Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
   Latents out;
+  // per task slot of out.tasks and protocol: run number -> z
+  std::vector<std::array<std::map<std::int64_t, std::vector<double>>, kNumProtocols>> by_run;
+  std::size_t dim = 0;
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {
     if (!text.empty() && text.back() == '\r') text.pop_back();
@@ -228,39 +235,123 @@ Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
     const json j = parse_json(text, file, line);
     const int iteration = static_cast<int>(integer(j, "iteration", "", file, line));
     if (iteration < out.iteration) continue;  // only the last evaluation counts
-    if (iteration > out.iteration) out = Latents{iteration, {}};
+    if (iteration > out.iteration) {
+      out = Latents{iteration, {}};
+      by_run.clear();
+    }
     const int task = static_cast<int>(integer(j, "task", "", file, line));
     const std::string protocol = str(j, "protocol", "", file, line);
-    if (std::find(kProtocolNames.begin(), kProtocolNames.end(), protocol) == kProtocolNames.end())
+    const auto pit = std::find(kProtocolNames.begin(), kProtocolNames.end(), protocol);
+    if (pit == kProtocolNames.end())
       bad(file, line, "protocol", "np_online, offline or prior", shown(j["protocol"]));
-    if (protocol == "prior" || integer(j, "run", "", file, line) != 0) continue;
+    const auto p = static_cast<std::size_t>(pit - kProtocolNames.begin());
+    const std::int64_t run = integer(j, "run", "", file, line);
+    if (run < 0) bad(file, line, "run", "a run number >= 0", std::to_string(run));
     const json& eps = member(j, "episodes", "", file, line);
     if (!eps.is_array() || eps.empty())
       bad(file, line, "episodes", "a non-empty array of episodes", shown(eps));
     std::vector<double> z =
         numbers(member(eps.back(), "z", "episodes[-1]", file, line), "episodes[-1].z", file, line);
     if (z.empty()) bad(file, line, "episodes[-1].z", "a non-empty latent vector", "[]");
+    if (dim == 0) dim = z.size();
+    if (z.size() != dim)
+      bad(file, line, "episodes[-1].z",
+          fmt::format("a latent of {} numbers, as in every line", dim),
+          fmt::format("{} numbers", z.size()));
     auto it = std::find_if(out.tasks.begin(), out.tasks.end(),
                            [&](const TaskLatent& t) { return t.task == task; });
-    if (it == out.tasks.end()) it = out.tasks.insert(out.tasks.end(), TaskLatent{task, {}, {}});
-    (protocol == "np_online" ? it->z_np_online : it->z_offline) = std::move(z);
+    if (it == out.tasks.end()) {
+      it = out.tasks.insert(out.tasks.end(), TaskLatent{task, {}, {}, {}});
+      by_run.emplace_back();
+    }
+    by_run[static_cast<std::size_t>(it - out.tasks.begin())][p][run] = std::move(z);
   }
   if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
   if (out.tasks.empty())
     bad(file, 0, "",
         "one JSON line per (iteration, task, protocol, run) with np_online and offline runs 0",
         "no such line");
-  std::size_t dim = 0;
-  for (const TaskLatent& t : out.tasks) {
-    if (t.z_np_online.empty() || t.z_offline.empty())
+  for (std::size_t i = 0; i < out.tasks.size(); ++i) {
+    TaskLatent& t = out.tasks[i];
+    for (int p = 0; p < kNumProtocols; ++p)
+      for (auto& [run, z] : by_run[i][static_cast<std::size_t>(p)])
+        t.runs[static_cast<std::size_t>(p)].push_back(z);
+    const auto& np = by_run[i][kNpOnline];
+    const auto& off = by_run[i][kOffline];
+    if (!np.contains(0) || !off.contains(0))
       bad(file, 0, "",
           fmt::format("np_online and offline run 0 of task {} at iteration {}", t.task,
                       out.iteration),
-          t.z_np_online.empty() ? "no np_online line" : "no offline line");
-    if (dim == 0) dim = t.z_np_online.size();
-    if (t.z_np_online.size() != dim || t.z_offline.size() != dim)
-      bad(file, 0, "episodes[-1].z", fmt::format("latents of {} numbers in every line", dim),
-          fmt::format("task {} with {} and {}", t.task, t.z_np_online.size(), t.z_offline.size()));
+          !np.contains(0) ? "no np_online line" : "no offline line");
+    t.z_np_online = np.at(0);
+    t.z_offline = off.at(0);
+  }
+  return out;
+}
+
+Probe parse_latents_jsonl(std::istream& in, const std::string& file) {
+  Probe out;
+  std::size_t dim = 0;
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.empty()) continue;
+    const json j = parse_json(text, file, line);
+    const int iteration = static_cast<int>(integer(j, "iteration", "", file, line));
+    const int task = static_cast<int>(integer(j, "task", "", file, line));
+    const std::string source = str(j, "source", "", file, line);
+    if (source != "offline" && source != "label")
+      bad(file, line, "source", "\"offline\" or \"label\"", shown(j["source"]));
+    const json& label_j = member(j, "label", "", file, line);
+    std::int64_t label = 0;
+    if (source == "offline") {
+      if (!label_j.is_null())
+        bad(file, line, "label", "null (source \"offline\" draws from every label)",
+            shown(label_j));
+    } else {
+      label = integer(j, "label", "", file, line);
+    }
+    const std::int64_t rows = integer(j, "rows", "", file, line);
+    if (rows < 1) bad(file, line, "rows", "an integer >= 1", std::to_string(rows));
+    const json& zj = member(j, "z", "", file, line);
+    if (!zj.is_array() || zj.empty())
+      bad(file, line, "z", "a non-empty array of draws (arrays of numbers)", shown(zj));
+    std::vector<std::vector<double>> draws;
+    for (std::size_t k = 0; k < zj.size(); ++k) {
+      const std::string path = fmt::format("z[{}]", k);
+      draws.push_back(numbers(zj[k], path, file, line));
+      if (draws.back().empty()) bad(file, line, path, "a non-empty latent vector", "[]");
+      if (dim == 0) dim = draws.back().size();
+      if (draws.back().size() != dim)
+        bad(file, line, path, fmt::format("a latent of {} numbers, as in every draw", dim),
+            fmt::format("{} numbers", draws.back().size()));
+    }
+    if (iteration < out.iteration) continue;  // only the last iteration counts
+    if (iteration > out.iteration) out = Probe{iteration, {}};
+    auto it = std::find_if(out.tasks.begin(), out.tasks.end(),
+                           [&](const TaskDraws& t) { return t.task == task; });
+    if (it == out.tasks.end()) it = out.tasks.insert(out.tasks.end(), TaskDraws{task, 0, {}, {}});
+    if (source == "offline") {
+      it->rows = static_cast<int>(rows);
+      it->offline = std::move(draws);
+    } else {
+      auto lit = std::find_if(it->labels.begin(), it->labels.end(),
+                              [&](const LabelDraws& l) { return l.label == label; });
+      if (lit == it->labels.end()) lit = it->labels.insert(it->labels.end(), LabelDraws{label, {}});
+      lit->z = std::move(draws);
+    }
+  }
+  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  if (out.tasks.empty())
+    bad(file, 0, "", "one JSON line per (test task, source) of the final iteration",
+        "no such line");
+  for (TaskDraws& t : out.tasks) {
+    if (t.offline.empty())
+      bad(file, 0, "source",
+          fmt::format("an \"offline\" line for task {} at iteration {}", t.task, out.iteration),
+          "only \"label\" lines");
+    std::sort(t.labels.begin(), t.labels.end(),
+              [](const LabelDraws& a, const LabelDraws& b) { return a.label < b.label; });
   }
   return out;
 }
@@ -293,7 +384,8 @@ Run load_run(const fs::path& dir) {
   Run run;
   run.dir = dir;
   const fs::path results = dir / "results.json", progress = dir / "progress.csv",
-                 eval = dir / "eval.jsonl", traces = dir / "trajectories.jsonl";
+                 eval = dir / "eval.jsonl", traces = dir / "trajectories.jsonl",
+                 config = dir / "config.toml", latents = dir / "latents.jsonl";
   run.results = parse_results_json(
       read_text(results, "the results.json that csro run writes when it finishes"),
       results.string());
@@ -325,6 +417,49 @@ Run load_run(const fs::path& dir) {
     std::ifstream traces_in(traces);
     run.traces = parse_trajectories_jsonl(traces_in, traces.string());
     run.has_traces = !run.traces.empty();
+  }
+  if (fs::is_regular_file(config, ec)) {
+    // the header line names the hash the run was made with: it must be results.json's
+    const std::string text = read_text(config, "the resolved config.toml");
+    const std::string_view head = "# csro resolved config, hash ";
+    const std::string first = text.substr(0, text.find('\n'));
+    if (first.rfind(head, 0) == 0 && first.substr(head.size()) != run.results.config_hash)
+      throw Error(
+          {.file = config.string(),
+           .line = 1,
+           .key = "hash",
+           .expected = run.results.config_hash + " (config_hash in " + results.string() + ")",
+           .found = first.substr(head.size()),
+           .message = "config.toml and results.json are of different runs"});
+    run.config = config::load_text(text, config);
+  }
+  if (fs::is_regular_file(latents, ec)) {
+    std::ifstream latents_in(latents);
+    run.probe = parse_latents_jsonl(latents_in, latents.string());
+    run.has_probe = true;
+    if (run.probe.iteration != run.latents.iteration)
+      throw Error({.file = latents.string(),
+                   .key = "iteration",
+                   .expected = fmt::format("{}, the last iteration of {}", run.latents.iteration,
+                                           eval.string()),
+                   .found = std::to_string(run.probe.iteration)});
+    for (const TaskLatent& t : run.latents.tasks) {
+      const auto it = std::find_if(run.probe.tasks.begin(), run.probe.tasks.end(),
+                                   [&](const TaskDraws& d) { return d.task == t.task; });
+      if (it == run.probe.tasks.end())
+        throw Error({.file = latents.string(),
+                     .key = "task",
+                     .expected = fmt::format("an \"offline\" line for test task {} (in {})", t.task,
+                                             eval.string()),
+                     .found = "none"});
+      if (it->offline.front().size() != t.z_np_online.size())
+        throw Error(
+            {.file = latents.string(),
+             .key = "z",
+             .expected = fmt::format("latents of {} numbers, as in {}", t.z_np_online.size(),
+                                     eval.string()),
+             .found = fmt::format("{} numbers (task {})", it->offline.front().size(), t.task)});
+    }
   }
   return run;
 }

@@ -1,20 +1,24 @@
 // What `csro report` reads from a finished run directory, and the parsers for each file.
 //
-// A run directory is one `csro run` wrote: it holds results.json (written last, so its presence
-// means the run finished), progress.csv, eval.jsonl and, for runs made after the context traces
-// were added, trajectories.jsonl. Every parser takes the text plus the file name it came from,
-// and throws csro::Error (exit code 2) naming that file, the line and the key on bad input, so
-// the tests can feed strings and the command feeds files.
+// A run directory is one `csro run` wrote: it holds config.toml (the resolved config), results.json
+// (written last, so its presence means the run finished), progress.csv, eval.jsonl and, for runs
+// made after they were added, trajectories.jsonl (the context traces) and latents.jsonl (the
+// latent probe of the context-shift meter, meter.hpp). Every parser takes the text plus the file
+// name it came from, and throws csro::Error (exit code 2) naming that file, the line and the key on
+// bad input, so the tests can feed strings and the command feeds files.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <istream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "engine/config/schema.hpp"
 
 namespace csro::report {
 
@@ -55,14 +59,37 @@ struct Curves {
   std::array<std::vector<std::pair<std::int64_t, double>>, kNumProtocols> by_protocol;
 };
 
-// eval.jsonl at its last iteration: per test task the z of the last episode of run 0
+// eval.jsonl at its last iteration: per test task and protocol the z of the last episode of each
+// evaluation run
 struct TaskLatent {
   int task = 0;
-  std::vector<double> z_np_online, z_offline;
+  std::vector<double> z_np_online, z_offline;  // run 0 (the z PCA figure)
+  // per protocol (kNpOnline, ...), the z of every run in increasing run number (empty when the
+  // file has no line of that protocol for the task)
+  std::array<std::vector<std::vector<double>>, kNumProtocols> runs;
 };
 struct Latents {
   int iteration = -1;
   std::vector<TaskLatent> tasks;  // in first-seen order
+};
+
+// latents.jsonl (the latent probe, engine/eval/latent_probe.hpp): at the final iteration, per test
+// task, z's inferred from offline contexts of `rows` transitions drawn uniformly with replacement
+// from all of the task's kept transitions (source "offline") and from the transitions of one
+// behaviour checkpoint label at a time (source "label").
+struct LabelDraws {
+  std::int64_t label = 0;
+  std::vector<std::vector<double>> z;  // the draws
+};
+struct TaskDraws {
+  int task = 0;
+  int rows = 0;                              // of the "offline" line
+  std::vector<std::vector<double>> offline;  // the draws of source "offline"
+  std::vector<LabelDraws> labels;            // in increasing label
+};
+struct Probe {
+  int iteration = -1;
+  std::vector<TaskDraws> tasks;  // in first-seen order
 };
 
 // trajectories.jsonl: one line per test task of the final evaluation (np_online, run 0)
@@ -77,19 +104,32 @@ struct TaskTrace {
 
 struct Run {
   std::filesystem::path dir;
+  // config.toml read with this build's loader (defaults for keys it lacks); empty when the run
+  // directory has none
+  std::optional<config::Config> config;
   Results results;
   Curves curves;
   Latents latents;
   bool has_traces = false;  // trajectories.jsonl was there
   std::vector<TaskTrace> traces;
+  bool has_probe = false;  // latents.jsonl was there
+  Probe probe;
 };
 
 Results parse_results_json(std::string_view text, const std::string& file);
 Curves parse_progress_csv(std::string_view text, const std::string& file);
 Latents parse_eval_jsonl(std::istream& in, const std::string& file);
 std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::string& file);
+// The lines of the last iteration in the file (a later line for the same (task, source, label)
+// replaces an earlier one). Every line: iteration, task (integers), source "offline" or "label",
+// label (null for "offline", an integer for "label"), rows (an integer >= 1) and z (a non-empty
+// array of draws, each a non-empty array of finite numbers, one width in the whole file); every
+// task has an "offline" line. Bad input: csro::Error naming the file, the line and the key.
+Probe parse_latents_jsonl(std::istream& in, const std::string& file);
 
-// Reads every file of one run directory (trajectories.jsonl is optional).
+// Reads every file of one run directory (config.toml, trajectories.jsonl and latents.jsonl are
+// optional). latents.jsonl must be of eval.jsonl's last iteration, with an "offline" line for
+// every test task of it, and of eval.jsonl's latent width.
 Run load_run(const std::filesystem::path& dir);
 
 // True when `dir` looks like a run directory: it has results.json, progress.csv, eval.jsonl or a

@@ -199,18 +199,19 @@ inline void checkpoint_input(Bytes in) {
   expect_error_or_success([&] { read_sections(Checkpoint::parse(std::move(image), "fuzz.ckpt")); });
 }
 
-// ---- report: the four readers of a run directory, picked by the first byte -------------------
+// ---- report: the readers of a run directory, picked by the first byte -----------------------
 
-// One target for all four readers rather than one each: they share parse_json and the member /
+// One target for all the readers rather than one each: they share parse_json and the member /
 // number helpers, so one corpus lets what is learnt on one file type (JSON structure) feed the
-// others, and CI fuzzes one target instead of four in the same time budget. The first byte
-// picks the reader (its low two bits: the corpus uses '0'..'3'), the rest is the file:
+// others, and CI fuzzes one target instead of five in the same time budget. The first byte picks
+// the reader (its low three bits: the corpus uses '0'..'4'), the rest is the file:
 //   '0' results.json   '1' progress.csv   '2' eval.jsonl   '3' trajectories.jsonl
+//   '4' latents.jsonl  (5 to 7 read trajectories.jsonl too)
 inline void report_input(Bytes in) {
   if (in.empty()) return;
   const std::string_view text = as_text(in.subspan(1));
   expect_error_or_success([&] {
-    switch (in[0] & 3) {
+    switch (in[0] & 7) {
       case 0:
         (void)report::parse_results_json(text, "results.json");
         break;
@@ -220,6 +221,11 @@ inline void report_input(Bytes in) {
       case 2: {
         std::istringstream s{std::string(text)};
         (void)report::parse_eval_jsonl(s, "eval.jsonl");
+        break;
+      }
+      case 4: {
+        std::istringstream s{std::string(text)};
+        (void)report::parse_latents_jsonl(s, "latents.jsonl");
         break;
       }
       default: {

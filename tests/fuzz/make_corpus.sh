@@ -122,7 +122,7 @@ put("checkpoint", "flipped.ckpt", flip(trainer, [40, 200]))
 put("checkpoint", "trailing.ckpt", trainer + b"\0" * 8)
 put("checkpoint", "empty.ckpt", b"")
 
-# ---- report: the selector byte ('0'..'3', see fuzz_entries.hpp), then the file
+# ---- report: the selector byte ('0'..'4', see fuzz_entries.hpp), then the file
 results = read(os.path.join(run, "results.json"))
 progress = read(os.path.join(run, "progress.csv"))
 evals = read(os.path.join(run, "eval.jsonl"))
@@ -142,6 +142,10 @@ put("report", "eval_nested.jsonl", b"2" + b"[" * 65 + b"]" * 65 + b"\n")
 put("report", "traces_truncated.jsonl", b"3" + traces[: len(traces) // 3])
 put("report", "traces_huge_number.jsonl", b"3" + traces.replace(b'"return":', b'"return":1e999,"x":', 1))
 put("report", "empty", b"")
+if os.path.exists(os.path.join(run, "latents.jsonl")):  # runs with the latent probe
+    latents = read(os.path.join(run, "latents.jsonl"))
+    put("report", "latents.jsonl", b"4" + latents)
+    put("report", "latents_truncated.jsonl", b"4" + latents[: len(latents) // 2])
 EOF
 
 du -sh "$out"
