@@ -18,15 +18,27 @@ struct MeanStd {
 };
 MeanStd mean_std(std::span<const double> values);
 
-// The seeds of one (env, algo), sorted by seed.
+// The seeds of one configuration: the runs of one (env, algo) that agree on every key that
+// differs between that env and algo's runs (a grid sweep's point), sorted by seed.
 struct Group {
   std::string env, algo;
+  // the differing keys and this group's values, in schema order ("algo.club_loss_weight",
+  // "5.0"); empty when every run of the (env, algo) has one config
+  std::vector<std::pair<std::string, std::string>> keys;
+  std::string label;  // algo, then the keys: "csro club_loss_weight=5.0"
   std::vector<const Run*> runs;
 };
 
-// Groups sorted by env, then algo. Throws csro::Error when two runs share (env, algo, seed):
-// with different config hashes (runs of different configs) or the same one (the same run given
-// twice under two directories).
+// The keys of a config that can change results, with their values as config.toml writes them:
+// every key in the config hash (config::hash_hex) but util.seed, the repeat a group averages over.
+// (util.threads, util.out_dir, util.checkpoint_every and data.dir are outside the hash.)
+std::vector<std::pair<std::string, std::string>> result_keys(const config::Config& cfg);
+
+// Groups sorted by env, then algo, then the differing keys' values (numbers by value). The runs
+// of one (env, algo) are split by the keys whose values differ between them (read from each
+// run's config.toml). Throws csro::Error when two runs of one group share a seed: with the same
+// config hash (the same run given twice under two directories) or different ones whose
+// config.toml show no differing key (or that have no config.toml to tell them apart).
 std::vector<Group> group_runs(const std::vector<Run>& runs);
 
 // The envs of `groups` in order, each with its groups.

@@ -74,7 +74,7 @@ Figure curves_figure(const std::string& env, const std::vector<const Group*>& gr
     for (int p = 0; p < kNumProtocols; ++p) {
       const Band b = curve_band(*groups[a], p);
       index[a][static_cast<std::size_t>(p)] =
-          data.add(fmt::format("{} / {} / {} ({})", env, groups[a]->algo,
+          data.add(fmt::format("{} / {} / {} ({})", env, groups[a]->label,
                                kProtocolNames[static_cast<std::size_t>(p)],
                                seeds(static_cast<int>(groups[a]->runs.size()))),
                    band_rows(b, x, y));
@@ -96,9 +96,9 @@ Figure curves_figure(const std::string& env, const std::vector<const Group*>& gr
         gp_quoted(std::string(kProtocolNames[static_cast<std::size_t>(p)]) + " protocol"));
     std::vector<std::string> el;
     for (std::size_t a = 0; a < groups.size(); ++a)
-      band_elements(
-          el, dat, index[a][static_cast<std::size_t>(p)], colour(a),
-          fmt::format("{} ({})", groups[a]->algo, seeds(static_cast<int>(groups[a]->runs.size()))));
+      band_elements(el, dat, index[a][static_cast<std::size_t>(p)], colour(a),
+                    fmt::format("{} ({})", groups[a]->label,
+                                seeds(static_cast<int>(groups[a]->runs.size()))));
     s += plot(el);
   }
   s += "unset multiplot\n";
@@ -130,7 +130,7 @@ Figure shift_figure(const std::string& env, const std::vector<const Group*>& gro
     const int protos[2] = {kOffline, kNpOnline};
     for (int i = 0; i < 2; ++i)
       index[a][static_cast<std::size_t>(i)] =
-          data.add(fmt::format("{} / {} / {}", env, groups[a]->algo,
+          data.add(fmt::format("{} / {} / {}", env, groups[a]->label,
                                kProtocolNames[static_cast<std::size_t>(protos[i])]),
                    band_rows(curve_band(*groups[a], protos[i]), x, y));
   }
@@ -149,7 +149,7 @@ Figure shift_figure(const std::string& env, const std::vector<const Group*>& gro
   s += "set xlabel \"training steps\"\nset ylabel \"test return (mean over test tasks)\"\n";
   for (std::size_t a = 0; a < groups.size(); ++a) {
     s += fmt::format("set title {}\n",
-                     gp_quoted(fmt::format("{} ({})", groups[a]->algo,
+                     gp_quoted(fmt::format("{} ({})", groups[a]->label,
                                            seeds(static_cast<int>(groups[a]->runs.size())))));
     std::vector<std::string> el;
     // thick offline under a thin dashed np_online: both stay visible where they coincide
@@ -186,7 +186,7 @@ Figure context_figure(const std::vector<const Group*>& groups) {
   for (const Group* g : groups) {
     const Run* r = first_with_traces(*g);
     if (r == nullptr) {
-      missing += (missing.empty() ? "" : ", ") + g->algo;
+      missing += (missing.empty() ? "" : ", ") + g->label;
       continue;
     }
     const std::size_t n = r->traces.size();
@@ -198,7 +198,7 @@ Figure context_figure(const std::vector<const Group*>& groups) {
       panels.push_back({g, r, &r->traces[i]});
       tasks += fmt::format("{}task {}", tasks.empty() ? "" : " and ", r->traces[i].task);
     }
-    picked += fmt::format("{}{} seed {}: {}", picked.empty() ? "" : "; ", g->algo, r->results.seed,
+    picked += fmt::format("{}{} seed {}: {}", picked.empty() ? "" : "; ", g->label, r->results.seed,
                           tasks);
   }
   if (panels.empty()) return Figure{};
@@ -247,7 +247,7 @@ Figure context_figure(const std::vector<const Group*>& groups) {
   for (const Panel& p : panels) {
     const TaskTrace& t = *p.trace;
     const std::string what =
-        fmt::format("{} seed {} task {}", p.g->algo, p.run->results.seed, t.task);
+        fmt::format("{} seed {} task {}", p.g->label, p.run->results.seed, t.task);
     std::vector<std::string> el;
     el.push_back(element(0, circle_index));
     if (!t.random_context.empty())
@@ -262,7 +262,7 @@ Figure context_figure(const std::vector<const Group*>& groups) {
       el.push_back(element(4, data.add(what + ": goal", points({t.params}))));
       goal = fmt::format(", goal ({:.2f}, {:.2f})", t.params[0], t.params[1]);
     }
-    plotted.emplace_back(fmt::format("{} seed {}: task {}{}, return {:.2f}", p.g->algo,
+    plotted.emplace_back(fmt::format("{} seed {}: task {}{}, return {:.2f}", p.g->label,
                                      p.run->results.seed, t.task, goal, t.ret),
                          std::move(el));
   }
@@ -383,7 +383,7 @@ Figure latent_figure(const std::string& env, const std::vector<const Group*>& gr
         colours.add(col);
       }
       c.index[row] = data.add(
-          fmt::format("{} / {} seed {} / {} z at iteration {}, PCA of both rows", env, g->algo,
+          fmt::format("{} / {} seed {} / {} z at iteration {}, PCA of both rows", env, g->label,
                       c.run->results.seed, row == 0 ? "np_online" : "offline", lat.iteration),
           rows);
     }
@@ -412,7 +412,7 @@ Figure latent_figure(const std::string& env, const std::vector<const Group*>& gr
       };
       s += fmt::format(
           "set title {}\n",
-          gp_quoted(fmt::format("{} seed {}: {} z (last episode, run 0)", c.g->algo,
+          gp_quoted(fmt::format("{} seed {}: {} z (last episode, run 0)", c.g->label,
                                 c.run->results.seed, row == 0 ? "np_online" : "offline")));
       s += fmt::format("set xlabel {}\nset ylabel {}\n",
                        gp_quoted(fmt::format("PC1 ({} of variance)", pct(0))),
@@ -430,7 +430,7 @@ Figure latent_figure(const std::string& env, const std::vector<const Group*>& gr
   f.script = std::move(s);
   std::string which;
   for (const Column& c : columns)
-    which += fmt::format("{}{} seed {} at iteration {}", which.empty() ? "" : "; ", c.g->algo,
+    which += fmt::format("{}{} seed {} at iteration {}", which.empty() ? "" : "; ", c.g->label,
                          c.run->results.seed, c.run->latents.iteration);
   f.caption = fmt::format(
       "Task latents on {}: for each test task the z of the last episode of evaluation run 0 at the "

@@ -58,7 +58,8 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
                  std::vector<Figure>& figures, std::vector<std::string>& notes, int& figure_no) {
   md += fmt::format("\n## {}\n\n### Final test return\n\n", env);
   md +=
-      "| algo | seeds | last iteration | np_online | offline | prior | gap offline − np_online |\n";
+      "| group | seeds | last iteration | np_online | offline | prior | gap offline − np_online "
+      "|\n";
   md += "|---|---:|---:|---:|---:|---:|---:|\n";
   std::vector<Summary> sums;
   for (const Group* g : groups) {
@@ -67,7 +68,7 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
                                ? fmt::format("{}", s.iteration_max)
                                : fmt::format("{}–{}", s.iteration_min, s.iteration_max);
     md +=
-        fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", cell(g->algo), s.n, it,
+        fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", cell(g->label), s.n, it,
                     pm(s.final[kNpOnline]), pm(s.final[kOffline]), pm(s.final[kPrior]), pm(s.gap));
     sums.push_back(s);
   }
@@ -95,7 +96,7 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
     md += "\n### Final test return per test task (mean over seeds)\n\n| task | task parameters |";
     std::string rule = "|---:|---|";
     for (const Group* g : groups) {
-      md += fmt::format(" {} np_online | {} offline |", cell(g->algo), cell(g->algo));
+      md += fmt::format(" {} np_online | {} offline |", cell(g->label), cell(g->label));
       rule += "---:|---:|";
     }
     md += "\n" + rule + "\n";
@@ -121,7 +122,7 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
   for (const Summary& s : sums)
     for (const auto& [name, m] : s.stages)
       if (std::find(stages.begin(), stages.end(), name) == stages.end()) stages.push_back(name);
-  md += "| algo | seeds |";
+  md += "| group | seeds |";
   std::string rule = "|---|---:|";
   for (const std::string& st : stages) {
     md += fmt::format(" {} [s] |", cell(st));
@@ -129,7 +130,7 @@ void env_section(std::string& md, const std::string& env, const std::vector<cons
   }
   md += " total [s] |\n" + rule + "---:|\n";
   for (std::size_t a = 0; a < groups.size(); ++a) {
-    md += fmt::format("| {} | {} |", cell(groups[a]->algo), sums[a].n);
+    md += fmt::format("| {} | {} |", cell(groups[a]->label), sums[a].n);
     for (const std::string& st : stages) {
       std::string v = "—";
       for (const auto& [name, m] : sums[a].stages)
@@ -253,8 +254,10 @@ ReportFiles build_report(const std::vector<Run>& runs) {
   std::string& md = out.markdown;
   md += "# CSRO report\n\n";
   md += fmt::format(
-      "Made by `csro report` from {} run{}. Runs are grouped by (env, algo); the seeds are the "
-      "repeats. "
+      "Made by `csro report` from {} run{}. Runs are grouped by env, algo and the config keys in "
+      "which that env and algo's runs differ (a grid sweep's points, e.g. `csro "
+      "club_loss_weight=5`; read from each run's config.toml, the seed and the keys that cannot "
+      "change results left out); the seeds are the repeats. "
       "Statistics over seeds are the mean ± the sample standard deviation (denominator n − 1); "
       "with one seed "
       "there is no spread and the tables say ± 0 (n=1). Each figure is drawn by gnuplot from the "
@@ -263,13 +266,13 @@ ReportFiles build_report(const std::vector<Run>& runs) {
       "again.\n",
       runs.size(), runs.size() == 1 ? "" : "s");
   md +=
-      "\n## Runs\n\n| directory | env | algo | seed | config hash | last iteration | "
+      "\n## Runs\n\n| directory | env | group | seed | config hash | last iteration | "
       "trajectories.jsonl |\n";
   md += "|---|---|---|---:|---|---:|---|\n";
   for (const Group& g : groups)
     for (const Run* r : g.runs)
       md += fmt::format("| `{}` | {} | {} | {} | `{}` | {} | {} |\n", cell(r->dir.string()),
-                        cell(g.env), cell(g.algo), r->results.seed, cell(r->results.config_hash),
+                        cell(g.env), cell(g.label), r->results.seed, cell(r->results.config_hash),
                         r->results.iteration, r->has_traces ? "yes" : "no");
   int figure_no = 0;
   for (const auto& [env, gs] : by_env(groups))
