@@ -1,7 +1,9 @@
 // `csro report DIR... [--out REPORT_DIR]`: report.md with tables and gnuplot figures (PNG) from
 // finished run directories. Each DIR is a run directory or is searched recursively for them (what
 // `csro sweep` writes: <out>/<config-stem>-<algo>-seed<S>/). The report goes to REPORT_DIR,
-// default report/ under the first DIR. Reads no config.
+// default report/ under the first DIR. Reads no config of its own: each run's config.toml tells
+// the runs of a grid apart and names the collection (data.dir) whose behaviour data the report's
+// "Data" sections show.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +14,7 @@
 
 #include "engine/app/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/report/data_diag.hpp"
 #include "engine/report/report.hpp"
 #include "engine/report/run_data.hpp"
 
@@ -24,8 +27,11 @@ void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& 
   cmd->fallthrough();
   cmd->footer(
       "Each DIR is a run directory (with results.json) or a directory searched recursively for run "
-      "directories. Runs are grouped by (env, algo); seeds are the repeats. Needs gnuplot (Debian: "
-      "gnuplot-nox).");
+      "directories. Runs are grouped by env, algo and the config keys their runs differ in (a "
+      "grid sweep); seeds are the repeats. Each env's Data section shows the collection's "
+      "behaviour return per label (data.dir of the runs' config.toml, relative to the directory "
+      "the runs were made in, or beside the runs). Writes report.md, the figures and meter.csv "
+      "(the context-shift meter). Needs gnuplot (Debian: gnuplot-nox).");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto report_dir = std::make_shared<std::string>();
   cmd->add_option("dirs", *dirs, "run directories or directories holding them")->required();
@@ -51,7 +57,8 @@ void add_report_command(CLI::App& root, Globals& globals, std::vector<Command>& 
                    std::vector<report::Run> runs;
                    for (const auto& dir : report::find_run_dirs(inputs))
                      runs.push_back(report::load_run(dir));
-                   const report::ReportFiles files = report::build_report(runs);
+                   const report::ReportFiles files =
+                       report::build_report(runs, report::load_collections(runs));
                    std::vector<std::string> warnings;
                    report::render_report(files, dest, gnuplot, &warnings, globals.lock_wait());
                    for (const std::string& n : files.notes)

@@ -28,6 +28,7 @@
 #include "engine/data/checkpoint.hpp"
 #include "engine/data/dataset.hpp"
 #include "engine/data/hash.hpp"
+#include "engine/report/data_diag.hpp"
 #include "engine/report/run_data.hpp"
 
 #ifndef CSRO_SOURCE_DIR
@@ -199,14 +200,14 @@ inline void checkpoint_input(Bytes in) {
   expect_error_or_success([&] { read_sections(Checkpoint::parse(std::move(image), "fuzz.ckpt")); });
 }
 
-// ---- report: the readers of a run directory, picked by the first byte -----------------------
+// ---- report: the readers of a run directory and its collection, picked by the first byte -----
 
-// One target for all the readers rather than one each: they share parse_json and the member /
-// number helpers, so one corpus lets what is learnt on one file type (JSON structure) feed the
-// others, and CI fuzzes one target instead of five in the same time budget. The first byte picks
-// the reader (its low three bits: the corpus uses '0'..'4'), the rest is the file:
+// One target for all the readers rather than one each: they share parse_json, core/csv and the
+// member / number helpers, so one corpus lets what is learnt on one file type (JSON structure)
+// feed the others, and CI fuzzes one target instead of six in the same time budget. The first
+// byte picks the reader (its low three bits: the corpus uses '0'..'5'), the rest is the file:
 //   '0' results.json   '1' progress.csv   '2' eval.jsonl   '3' trajectories.jsonl
-//   '4' latents.jsonl  (5 to 7 read trajectories.jsonl too)
+//   '4' latents.jsonl  '5' collect.csv    (6 and 7 read trajectories.jsonl too)
 inline void report_input(Bytes in) {
   if (in.empty()) return;
   const std::string_view text = as_text(in.subspan(1));
@@ -228,6 +229,9 @@ inline void report_input(Bytes in) {
         (void)report::parse_latents_jsonl(s, "latents.jsonl");
         break;
       }
+      case 5:
+        (void)report::parse_collect_csv(text, "collect.csv");
+        break;
       default: {
         std::istringstream s{std::string(text)};
         (void)report::parse_trajectories_jsonl(s, "trajectories.jsonl");

@@ -122,7 +122,7 @@ put("checkpoint", "flipped.ckpt", flip(trainer, [40, 200]))
 put("checkpoint", "trailing.ckpt", trainer + b"\0" * 8)
 put("checkpoint", "empty.ckpt", b"")
 
-# ---- report: the selector byte ('0'..'4', see fuzz_entries.hpp), then the file
+# ---- report: the selector byte ('0'..'5', see fuzz_entries.hpp), then the file
 results = read(os.path.join(run, "results.json"))
 progress = read(os.path.join(run, "progress.csv"))
 evals = read(os.path.join(run, "eval.jsonl"))
@@ -146,6 +146,9 @@ if os.path.exists(os.path.join(run, "latents.jsonl")):  # runs with the latent p
     latents = read(os.path.join(run, "latents.jsonl"))
     put("report", "latents.jsonl", b"4" + latents)
     put("report", "latents_truncated.jsonl", b"4" + latents[: len(latents) // 2])
+collect_csv = read(os.path.join(run, "collect.csv"))
+put("report", "collect.csv", b"5" + collect_csv)
+put("report", "collect_bad_cell.csv", b"5" + collect_csv.replace(b",", b",x", 1))
 EOF
 
 du -sh "$out"

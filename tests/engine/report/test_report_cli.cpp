@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include "tests/engine/report/fake_run.hpp"
 #include "tests/support/cli_run.hpp"
@@ -81,6 +82,46 @@ TEST_SUITE("integration") {
       CHECK(contains(d.output, "report of 4 runs"));
     }
     CHECK(is_png(sweep / "report" / "point_robot_curves.png"));
+  }
+
+  TEST_CASE("csro report: a grid sweep with its collection and latent probe") {
+    csro::test::TempDir tmp("report-grid");
+    const fs::path sweep = tmp / "sweep", out = tmp / "rep";
+    csro::test::write_collection(sweep / "collect");
+    for (int w = 0; w < 2; ++w)
+      for (int s = 0; s < 2; ++s) {
+        csro::test::FakeRun r;
+        r.seed = s;
+        r.hash = fmt::format("{:016x}", 0x700 + 16 * w + s);
+        r.probe = s == 0;  // seed 1 as made before the probe
+        r.toml = csro::test::collection_toml(
+            "runs/elsewhere/collect",
+            fmt::format("club_loss_weight = {}\n", w == 0 ? "5.0" : "100.0"));
+        csro::test::write_fake_run(
+            sweep / fmt::format("pr-csro-club_loss_weight={}-seed{}", w == 0 ? 5 : 100, s), r);
+      }
+    const Outcome o = run("report " + q(sweep) + " --out " + q(out));
+    INFO(o.output);
+    REQUIRE(o.exit_code == 0);
+    CHECK(contains(o.output, "report of 4 runs with 5 figures"));
+    CHECK_FALSE(contains(o.output, "gnuplot said"));
+    const std::string md = csro::test::read_bytes(out / "report.md");
+    INFO(md);
+    CHECK(contains(md, "| csro club_loss_weight=5 | 2 | 2 |"));
+    CHECK(contains(md, "| csro club_loss_weight=100 | 2 | 2 |"));
+    CHECK(contains(md, "### Data"));
+    CHECK(contains(md, "### Context shift"));
+    CHECK(contains(md, "| csro club_loss_weight=5 | np_online | 2 | 1.000 (n=1) |"));
+    CHECK(is_png(out / "point_robot_data.png"));
+    const std::string csv = csro::test::read_bytes(out / "meter.csv");
+    INFO(csv);
+    CHECK(csv.rfind("env,group,algo,seed,protocol,measure,value\n", 0) == 0);
+    CHECK(contains(csv, "point_robot,csro club_loss_weight=5,csro,0,np_online,identification,1\n"));
+    CHECK(contains(csv, "point_robot,csro club_loss_weight=5,csro,1,np_online,identification,\n"));
+    CHECK(
+        contains(csv, "point_robot,csro club_loss_weight=100,csro,n,np_online,identification,1\n"));
+    CHECK(
+        contains(csv, "point_robot,csro club_loss_weight=100,csro,n,np_online,variance_ratio,2\n"));
   }
 
   TEST_CASE("csro report: without gnuplot one clear error and no report") {
