@@ -164,9 +164,12 @@ struct AlgoConfig {
   bool use_club = true;                       ///< min-MI term (CLUB upper bound)
   double club_model_loss_weight = 10.0;       ///< w_vd: weight of the CLUB variational fit L_VD
   double club_loss_weight = 25.0;  ///< w_club: weight of L_minMI (the paper's lambda, see configs)
-  double z_loss_weight = 10.0;     ///< w_z: weight of L_maxMI
-  double kl_lambda = 0.1;          ///< offpearl: weight of the KL of the posterior to the prior
-  double kl_prior_std = 0.05;  ///< offpearl: the prior's std s_p (FOCAL/CSRO helper; PEARL uses 1)
+  std::string club_negatives =
+      "task";  ///< L_minMI's negative pairs: "task" (within one task, the reference) | "batch"
+               ///< (across the meta-batch); csro only (focal and other learners ignore it)
+  double z_loss_weight = 10.0;  ///< w_z: weight of L_maxMI
+  double kl_lambda = 0.1;       ///< offpearl: weight of the KL of the posterior to the prior
+  double kl_prior_std = 0.05;   ///< offpearl: the prior's std s_p (FOCAL/CSRO helper; PEARL uses 1)
   bool allow_backward_z = false;  ///< let RL losses reach the encoder
   int num_steps_per_eval = 600;   ///< E: env steps per meta-test run
   int num_exp_traj_eval = 2;      ///< K: z is first inferred after K*P steps
@@ -221,6 +224,8 @@ inline void describe(AlgoConfig& c, FieldList& f) {
   f.add("use_club", c.use_club);
   f.add("club_model_loss_weight", c.club_model_loss_weight, {0.0, 1e9});
   f.add("club_loss_weight", c.club_loss_weight, {0.0, 1e9});
+  // added after runs were pinned: in the hash only when not "task" (issue 15)
+  f.add("club_negatives", c.club_negatives, {"task", "batch"}, Hash::unless_default);
   f.add("z_loss_weight", c.z_loss_weight, {0.0, 1e9});
   f.add("kl_lambda", c.kl_lambda, {0.0, 1e9});
   f.add("kl_prior_std", c.kl_prior_std, {0.0, 1e9, true});

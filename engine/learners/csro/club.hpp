@@ -42,12 +42,13 @@ class Club {
     return loss;
   }
 
-  // step 9: L_minMI with the updated, frozen q_psi; writes dL/de (T*N x L) into grad_e
+  // step 9: L_minMI with the updated, frozen q_psi, its negative pairs inside each task or
+  // across the meta-batch (algo.club_negatives); writes dL/de (T*N x L) into grad_e
   float upper_bound(ThreadPool& pool, const float* sa, const float* e, int T, int N, float weight,
-                    float* grad_e) noexcept {
+                    losses::ClubNegatives negatives, float* grad_e) noexcept {
     const float* head = net_.forward(pool, sa, T * N, tape_);
     losses::club_gaussian(T * N, L, head, mu_, var_);
-    return losses::club_upper_bound(T, N, L, e, mu_, var_, weight, grad_e);
+    return losses::club_upper_bound(T, N, L, e, mu_, var_, weight, grad_e, negatives);
   }
 
  private:

@@ -65,6 +65,7 @@ class CsroLearner {
 
   CsroLearner(const config::Config& cfg, std::uint64_t seed)
       : cfg_(cfg.algo),
+        club_negatives_(losses::club_negatives_of(cfg.algo.club_negatives)),
         arena_("learner.csro", arena_bytes(cfg)),
         p_(arena_, cfg_, seed),
         noise_(seed, "train.policy_noise", 0) {
@@ -102,8 +103,9 @@ class CsroLearner {
     p_.encoder.net().zero_grad();
     float* grad_e = p_.encoder.grad_e();
     if (cfg_.use_club)
-      st.club_loss = p_.club.upper_bound(pool, batch.context_sa(), e, T, N,
-                                         static_cast<float>(cfg_.club_loss_weight), grad_e);
+      st.club_loss =
+          p_.club.upper_bound(pool, batch.context_sa(), e, T, N,
+                              static_cast<float>(cfg_.club_loss_weight), club_negatives_, grad_e);
     else
       std::fill(grad_e, grad_e + static_cast<std::ptrdiff_t>(ctx_rows) * L, 0.0f);
     if (cfg_.use_focal_cl) st.z_loss = add_distance_metric(T, N, grad_e);
@@ -187,6 +189,7 @@ class CsroLearner {
   }
 
   config::AlgoConfig cfg_;
+  losses::ClubNegatives club_negatives_;  // algo.club_negatives, read once
   Arena arena_;
   Parts p_;
   Rng noise_;  // "train.policy_noise": a~'s eps and the dual critic's interpolation

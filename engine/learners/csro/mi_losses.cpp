@@ -49,9 +49,21 @@ float variational_fit(int rows, int latent, const float* e, const float* head, f
   return loss;
 }
 
+ClubNegatives club_negatives_of(const std::string& name) noexcept {
+  return name == "batch" ? ClubNegatives::batch : ClubNegatives::task;
+}
+
 float club_upper_bound(int tasks, int n, int latent, const float* e, const float* mu,
-                       const float* var, float w_club, float* grad_e) {
+                       const float* var, float w_club, float* grad_e, ClubNegatives negatives) {
   if (tasks == 0 || n == 0) return 0.0f;
+  if (negatives == ClubNegatives::batch) {
+    // one block of tasks * n rows: pos = mean over every row, as the mean of the tasks' means
+    // below (equal n per task); neg = mean over all (tasks * n)^2 pairs, tasks mixed; the
+    // gradient of neg - pos comes back scaled by w_club
+    float pos = 0, neg = 0;
+    K().club_terms(tasks * n, latent, e, mu, var, w_club, &pos, &neg, grad_e);
+    return static_cast<float>(w_club * (static_cast<double>(neg) - pos));
+  }
   const float scale = static_cast<float>(static_cast<double>(w_club) / tasks);
   double sum = 0.0;
   const std::ptrdiff_t block = static_cast<std::ptrdiff_t>(n) * latent;

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace csro::losses {
 
@@ -20,11 +21,31 @@ float variational_fit(int rows, int latent, const float* e, const float* head, f
 // mu = head[:, :L], var = softplus(head[:, L:]) without gradients (the frozen q_psi of L_minMI).
 void club_gaussian(int rows, int latent, const float* head, float* mu, float* var);
 
-// L_minMI = w_club * ( -mean_{t,j,d} (e - mu)^2 / var + mean_{t,i,j,d} (e_j - mu_i)^2 / var_i )
-// with the negative pairs (i, j) inside each task, in closed form (spec 3.3). e, mu, var are
-// (tasks * n) x L, task-major. Writes d L_minMI / d e into grad_e.
+// Where L_minMI draws its negative pairs (algo.club_negatives).
+//   task:  every (i, j) inside one task of the meta-batch, as the reference does (spec 3.3);
+//   batch: every (i, j) over all tasks * n rows of the meta-batch, tasks mixed.
+// Within-task negatives see only how e depends on (s, a) inside one task's data: an e that
+// depends on the task alone has e_j = e_i for every pair of a task, so the negative term equals
+// the positive one and L_minMI is 0, however well (s, a) predict e. When the behaviour policy's
+// (s, a) identify the task (each task's actions point at its goal), the encoder can read the
+// task off the behaviour and the within-task bound cannot see it. With negatives from other
+// tasks, q_psi(e_j | x_i) for a j of another task is poor exactly when (s, a) tell the tasks
+// apart, so that shortcut is penalised; the price is that the batch bound is I(e; (s, a)) over
+// the mixture of tasks, which also counts the task information L_maxMI asks e to keep.
+enum class ClubNegatives : std::uint8_t { task, batch };
+
+// "task" or "batch" (the config's spelling, checked by the schema) to the enum.
+ClubNegatives club_negatives_of(const std::string& name) noexcept;
+
+// L_minMI = w_club * ( -mean_{r,d} (e_r - mu_r)^2 / var_r + mean_{(i,j),d} (e_j - mu_i)^2 / var_i )
+// over the rows r of the meta-batch and the negative pairs (i, j) of `negatives`, in closed form
+// (spec 3.3): task mode, the mean over tasks of each task's n^2 pairs; batch mode, the (T n)^2
+// pairs of all rows, the same algebra over T n rows (one pass of club_terms, rows in order, so
+// the sums do not depend on the thread count). The positive term is the same in both modes. e,
+// mu, var are (tasks * n) x L, task-major. Writes d L_minMI / d e into grad_e.
 float club_upper_bound(int tasks, int n, int latent, const float* e, const float* mu,
-                       const float* var, float w_club, float* grad_e);
+                       const float* var, float w_club, float* grad_e,
+                       ClubNegatives negatives = ClubNegatives::task);
 
 // L_maxMI = w_z * [ POS / (n_pos + 1e-3) + NEG / (n_neg + 1e-3) ]   (FOCAL_z_loss, spec 3.4)
 // over the task-level z (tasks x L) of the meta-batch; writes d L_maxMI / d z (tasks x L).

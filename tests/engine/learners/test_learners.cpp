@@ -111,6 +111,37 @@ TEST_SUITE("unit") {
     CHECK(count.delta() == 0);
   }
 
+  TEST_CASE(
+      "csro learner: club_negatives = batch trains differently, with the same bytes on 1 and 2 "
+      "threads and no heap use per step") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    auto cfg = tiny_config();
+    cfg.algo.club_negatives = "batch";
+    std::map<std::string, std::vector<std::byte>> states[2];
+    float club_loss[2] = {0, 0};
+    for (int threads = 1; threads <= 2; ++threads) {
+      csro::ThreadPool pool(threads);
+      Tiny trainer(cfg, 5);
+      trainer.step(pool, train);
+      csro::test::AllocationCount count;
+      for (int i = 0; i < 7; ++i) club_loss[threads - 1] = trainer.step(pool, train).club_loss;
+      CHECK(count.delta() == 0);
+      states[threads - 1] = state_of(trainer);
+    }
+    CHECK(std::isfinite(club_loss[0]));
+    CHECK(club_loss[0] == club_loss[1]);
+    for (const auto& [name, bytes] : states[0]) {
+      CAPTURE(name);
+      CHECK(bytes == states[1][name]);
+    }
+    // the same seed within tasks: another encoder after 8 steps
+    csro::ThreadPool pool(1);
+    Tiny within(tiny_config(), 5);
+    for (int i = 0; i < 8; ++i) within.step(pool, train);
+    CHECK(state_of(within)["encoder.params"] != states[0]["encoder.params"]);
+  }
+
   TEST_CASE("csro learner: FOCAL is the same learner without the CLUB terms") {
     const auto data = random_buffers(30, 2);
     const auto train = ptrs(data);
