@@ -27,7 +27,8 @@ namespace csro::config {
 struct Override {
   std::string key;
   std::string value;
-  std::string text;  // the whole "key=value", for messages
+  std::string text;              // the whole "key=value", for messages
+  std::string option = "--set";  // the option it came from, for messages ("--grid" of a sweep)
 };
 
 // Splits "key=value"; throws csro::Error (exit 2) when there is no '=' or the key is empty.

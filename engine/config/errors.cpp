@@ -19,8 +19,8 @@ void fail(const Where& w, std::string key, std::string message, std::string expe
   info.column = w.column;
   info.key = std::move(key);
   if (!w.set_text.empty())
-    message = message.empty() ? fmt::format("from --set {}", w.set_text)
-                              : fmt::format("{} (from --set {})", message, w.set_text);
+    message = message.empty() ? fmt::format("from {} {}", w.set_option, w.set_text)
+                              : fmt::format("{} (from {} {})", message, w.set_option, w.set_text);
   info.message = std::move(message);
   info.expected = std::move(expected);
   info.found = std::move(found);

@@ -15,7 +15,8 @@ struct Where {
   std::string file;
   int line = 0;
   int column = 0;
-  std::string set_text;  // "algo.meta_batch=8" when the value came from --set
+  std::string set_text;              // "algo.meta_batch=8" when the value came from --set
+  std::string set_option = "--set";  // or "--grid" (a sweep's grid point)
 };
 
 [[noreturn]] void fail(const Where& w, std::string key, std::string message, std::string expected,

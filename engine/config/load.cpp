@@ -220,7 +220,7 @@ class Loader {
   }
 
   void apply_override(const Override& o) {
-    Where w{main_file_, 0, 0, o.text};
+    Where w{main_file_, 0, 0, o.text, o.option};
     const Field* f = find(o.key);
     if (f == nullptr) fail(w, o.key, unknown_key_message(o.key), kKnownKey, "");
     const bool raw_string =
