@@ -146,6 +146,7 @@ int run(int argc, char** argv) {
 config::Config Globals::resolve_config(const std::string& file) const {
   std::vector<config::Override> overrides;
   for (const std::string& s : sets) overrides.push_back(config::parse_override(s));
+  overrides.insert(overrides.end(), grid_point.begin(), grid_point.end());
   if (threads_opt != nullptr && threads_opt->count() > 0)
     overrides.push_back({"util.threads", std::to_string(threads),
                          fmt::format("util.threads={} (--threads)", threads)});

@@ -25,6 +25,8 @@ struct Globals {
   std::string out;
   std::string kernels;
   std::vector<std::string> sets;
+  // applied after the --set ones: a sweep's grid point (each Override's option is "--grid")
+  std::vector<config::Override> grid_point;
   bool wait_lock = false;  // --wait-lock: wait for another process holding the directory
   // the CLI11 options, to tell "given" from "left at its default"
   CLI::Option* threads_opt = nullptr;
@@ -32,8 +34,8 @@ struct Globals {
   CLI::Option* out_opt = nullptr;
   CLI::Option* sets_opt = nullptr;
 
-  // Loads `file` with the --set overrides, then --threads/--seed/--out as overrides of
-  // util.threads/util.seed/util.out_dir (so they win over --set).
+  // Loads `file` with the --set overrides and the grid point, then --threads/--seed/--out as
+  // overrides of util.threads/util.seed/util.out_dir (so they win over --set).
   config::Config resolve_config(const std::string& file) const;
   // For commands that read no config: --set, --seed and --out would be silently ignored, so
   // they are a usage error (csro::Error, exit 2) naming the command.

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/config/config.hpp"
@@ -30,10 +31,33 @@ int run(const config::Config& cfg, const std::string& file, const std::filesyste
 int collect(const config::Config& cfg, const std::string& file, const std::filesystem::path& dir,
             DirLock::Wait wait);
 
-// `csro sweep`: `configs` holds each run's config as `csro run` would resolve it (algo-major,
-// seed-minor); one shared collection in <root>/collect, then the runs, `jobs` at a time.
-int sweep(std::vector<config::Config> configs, const std::string& file,
-          const std::filesystem::path& root, const std::vector<std::string>& algos,
-          const std::vector<std::int64_t>& seeds, int jobs, DirLock::Wait wait);
+// One run of `csro sweep`: its config, exactly as `csro run --seed S --set algo.name=A
+// --set KEY=V...` resolves it, and its grid point: each --grid key with the run's value as
+// config.toml writes it ({"algo.club_loss_weight", "5.0"}), in --grid order; empty without --grid.
+struct SweepRun {
+  config::Config cfg;
+  std::vector<std::pair<std::string, std::string>> point;
+};
+
+// The run's directory name under the sweep's root. Without a grid point <stem>-<algo>-seed<S>,
+// the names of every earlier sweep (so those resume); with one,
+// <stem>-<algo>-<name>=<value>[-<name>=<value>...]-seed<S>, e.g.
+// point_robot-csro-club_loss_weight=5.0-seed0: <name> is the key without its table when no other
+// key of the schema has that name (else the whole key, "algo.batch_size"), <value> the value as
+// config.toml writes it with a string's quotes dropped, a list's brackets and spaces dropped and
+// its commas made '_', and any other character outside [A-Za-z0-9._+-] made '_'.
+std::string sweep_run_name(const std::string& stem, const SweepRun& run);
+
+// The label of a grid point in the table and the progress lines: "club_loss_weight=5.0 ..."
+// (names and values as in sweep_run_name), "" without a grid.
+std::string grid_label(const std::vector<std::pair<std::string, std::string>>& point);
+
+// `csro sweep`: `runs` holds each run (algo-major, then the grid points in --grid order with the
+// first --grid slowest, then seed-minor); one shared collection in <root>/collect, then the
+// runs, `jobs` at a time. `grid_keys` are the --grid keys in order (sweep.csv and the table gain
+// a column each, and group mean +- std by algo and grid point).
+int sweep(std::vector<SweepRun> runs, const std::string& file, const std::filesystem::path& root,
+          const std::vector<std::string>& algos, const std::vector<std::int64_t>& seeds,
+          const std::vector<std::string>& grid_keys, int jobs, DirLock::Wait wait);
 
 }  // namespace csro::pipeline
