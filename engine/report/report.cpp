@@ -199,13 +199,14 @@ void meter_section(std::string& md, std::string& csv, const std::vector<const Gr
       "- **distance to own centroid / centroid spacing**: the mean distance from a protocol's z to "
       "its task's offline centroid over the mean distance between two test tasks' centroids; the "
       "np_online row is the context shift in z. Well below 0.5: the z lands on its task; about 1 "
-      "or "
-      "more: it lands anywhere.\n"
+      "or more: it lands anywhere.\n"
       "- **behaviour-policy leak η²** (offline row; per run, not per protocol): with offline "
       "contexts drawn from one behaviour checkpoint label at a time, the share of a task's z "
       "variance that the label explains (between-label over total sum of squares, mean over test "
       "tasks; – with fewer than 2 labels). Near 0: z ignores which policy collected the data "
-      "(what CSRO's min-MI term aims at); near 1: z encodes the behaviour policy.\n",
+      "(what CSRO's min-MI term aims at); near 1: z encodes the behaviour policy. Its floor is "
+      "not 0: with G labels of K draws each, a z that ignores the label still scores about "
+      "(G − 1) / (G K − 1) from the draws' own scatter (0.058 for 14 labels of 16 draws).\n",
       tasks, tasks);
   if (!no_probe.empty()) {
     std::string list;
