@@ -41,6 +41,7 @@
 #include "engine/collect/paths.hpp"
 #include "engine/collect/replay_buffer.hpp"
 #include "engine/config/config.hpp"
+#include "engine/core/profile.hpp"
 #include "engine/core/progress.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/data/checkpoint.hpp"
@@ -134,7 +135,8 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
     double ret = 0.0;
     for (;;) {
       const typename E::Act a = agent->act(obs, sample, eval_rng);
-      const envs::StepResult<S> r = env.step(a);
+      const envs::StepResult<S> r =
+          profile::timed(profile::Counter::env_step, [&] { return env.step(a); });
       ret += static_cast<double>(r.reward);
       if (data)
         data->add({obs.data(), static_cast<std::size_t>(S)},
@@ -210,7 +212,8 @@ TaskOutput run_task(const config::Config& cfg, const std::filesystem::path& run_
       out.timing.update_flops += agent->update_flops(st.actor_updated);
       ++out.timing.updates;
     }
-    const envs::StepResult<S> r = env.step(action);
+    const envs::StepResult<S> r =
+        profile::timed(profile::Counter::env_step, [&] { return env.step(action); });
     done = r.terminated || r.truncated;
     // pytorch_sac's not_done_no_max: bootstrap through time-limit ends
     const float not_done = (r.truncated || !r.terminated) ? 1.0f : 0.0f;

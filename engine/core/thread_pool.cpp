@@ -3,6 +3,7 @@
 #include <immintrin.h>
 
 #include "engine/core/fatal.hpp"
+#include "engine/core/profile.hpp"
 
 namespace csro {
 namespace {
@@ -36,10 +37,16 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::work_chunks() {
-  for (;;) {
+void ThreadPool::work_chunks(bool worker) {
+  for (bool adopted = !worker;;) {
     const std::size_t c = next_chunk_.fetch_add(1, std::memory_order_relaxed);
     if (c >= job_chunks_) break;
+    // only once it holds a chunk: until that chunk is done the caller waits in run(), so its
+    // profile is alive (a worker that wakes after the job ended must not touch it)
+    if (!adopted) {
+      profile::adopt(job_profile_);
+      adopted = true;
+    }
     const std::size_t begin = c * job_grain_;
     const std::size_t end = begin + job_grain_ < job_n_ ? begin + job_grain_ : job_n_;
     (*job_)(begin, end);
@@ -57,18 +64,22 @@ void ThreadPool::run(std::size_t n, std::size_t grain, RangeFn fn) {
     }
     return;
   }
+  // a region on more than one thread (the inline ones above are plain calls)
+  const profile::Scope region(profile::Counter::pool_parallel_for);
   // wait until every worker has left the previous job before reusing its fields
   spin_until([&] { return busy_workers_.load(std::memory_order_acquire) == 0; });
   job_ = &fn;
   job_n_ = n;
   job_grain_ = grain;
   job_chunks_ = chunks;
+  job_profile_ = profile::current();
   chunks_done_.store(0, std::memory_order_relaxed);
   next_chunk_.store(0, std::memory_order_relaxed);
   busy_workers_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
   epoch_.fetch_add(1, std::memory_order_release);
   epoch_.notify_all();
-  work_chunks();
+  work_chunks(false);
+  const profile::Scope wait(profile::Counter::pool_barrier_wait);
   spin_until([&] { return chunks_done_.load(std::memory_order_acquire) == chunks; });
 }
 
@@ -89,7 +100,7 @@ void ThreadPool::worker_loop() {
     }
     seen = now;
     if (stop_.load()) return;
-    work_chunks();
+    work_chunks(true);
     busy_workers_.fetch_sub(1, std::memory_order_release);
   }
 }

@@ -6,6 +6,12 @@
 // reduction keeps one partial per chunk and combines the partials in chunk order afterwards
 // (see tests/engine/test_thread_pool.cpp). The calling thread works too, so ThreadPool(1) runs
 // everything inline. parallel_for takes a non-owning callable reference and allocates nothing.
+//
+// Profiling (core/profile.hpp): a parallel_for that runs on more than one thread (more than one
+// chunk on a pool with workers) is one pool.parallel_for call, timed whole, and one
+// pool.barrier_wait (the caller's wait for the others after its own chunks); one that runs inline
+// is a plain call and counts as neither. The workers record into the profile of the thread that
+// called parallel_for.
 #pragma once
 
 #include <atomic>
@@ -17,6 +23,10 @@
 #include <vector>
 
 namespace csro {
+
+namespace profile {
+class Profile;
+}
 
 // A non-owning reference to a callable void(std::size_t begin, std::size_t end).
 class RangeFn {
@@ -55,13 +65,14 @@ class ThreadPool {
 
  private:
   void run(std::size_t n, std::size_t grain, RangeFn fn);
-  void work_chunks();
+  void work_chunks(bool worker);  // worker: adopt the job's profile before its first chunk
   void worker_loop();
 
   std::vector<std::thread> workers_;
   // the current job
   RangeFn* job_ = nullptr;
   std::size_t job_n_ = 0, job_grain_ = 0, job_chunks_ = 0;
+  profile::Profile* job_profile_ = nullptr;  // the caller's (profile::current()), for the workers
   std::atomic<std::size_t> next_chunk_{0};
   std::atomic<std::size_t> chunks_done_{0};
   std::atomic<std::uint64_t> epoch_{0};  // bumped to publish a job; workers wait on it

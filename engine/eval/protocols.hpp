@@ -22,6 +22,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/core/profile.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/data/dataset.hpp"
@@ -182,7 +183,7 @@ class Evaluator {
       } else {
         agent_.act(pool_, obs.data(), z_, deterministic, rng, a.data());
       }
-      const auto r = env.step(a);
+      const auto r = profile::timed(profile::Counter::env_step, [&] { return env.step(a); });
       if (trace_) {
         std::vector<float>& rows = !record   ? trace_->eval_obs
                                    : uniform ? trace_->random_obs

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/core/profile.hpp"
 #include "kernels/kernels.hpp"
 
 namespace csro::losses {
@@ -15,6 +16,7 @@ const kernels::KernelTable& K() {
 
 void pog_posterior(int tasks, int n, int latent, const float* out, float* var_rows, float* mu_t,
                    float* var_t) {
+  const profile::Scope timed(profile::Counter::loss);
   constexpr float kMinVar = 1e-7f;
   const std::ptrdiff_t width = 2 * latent;
   for (int t = 0; t < tasks; ++t) {
@@ -41,6 +43,7 @@ void pog_posterior(int tasks, int n, int latent, const float* out, float* var_ro
 void pog_backward(int tasks, int n, int latent, const float* out, const float* var_rows,
                   const float* mu_t, const float* var_t, const float* grad_mu_t,
                   const float* grad_var_t, float* grad_out) {
+  const profile::Scope timed(profile::Counter::loss);
   constexpr float kMinVar = 1e-7f;
   const std::ptrdiff_t width = 2 * latent;
   for (int t = 0; t < tasks; ++t)
@@ -62,6 +65,7 @@ void pog_backward(int tasks, int n, int latent, const float* out, const float* v
 
 float kl_to_prior(int tasks, int latent, const float* mu_t, const float* var_t, float prior_std,
                   float kl_lambda, float* grad_mu_t, float* grad_var_t) {
+  const profile::Scope timed(profile::Counter::loss);
   const double sp2 = static_cast<double>(prior_std) * prior_std, w = kl_lambda;
   double sum = 0.0;
   for (int i = 0; i < tasks * latent; ++i) {

@@ -5,9 +5,12 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/fatal.hpp"
+#include "engine/core/profile.hpp"
 
 namespace csro::nn {
 namespace {
+
+using profile::Counter;
 
 constexpr std::uint32_t kFormatVersion = 1;
 
@@ -154,7 +157,7 @@ void MlpCore::forward(ThreadPool& pool, const float* x, int rows, TapeCore& tape
       g.ldc = L.shape.out;
       g.bias = params_ + L.b;
       g.act = L.shape.act;
-      k.gemm(g);
+      profile::timed(Counter::gemm_forward, [&] { k.gemm(g); });
       in = g.c;
     }
   };
@@ -193,7 +196,7 @@ void MlpCore::input_gradient_backward(const TapeCore& tape, const float* v, floa
     g.c = grads_ + L.w;
     g.ldc = L.shape.out;
     g.accumulate = true;
-    k.gemm(g);
+    profile::timed(Counter::gemm_backward_weights, [&] { k.gemm(g); });
   };
   const float* in = v;
   float* out = rho_a;
@@ -213,9 +216,10 @@ void MlpCore::input_gradient_backward(const TapeCore& tape, const float* v, floa
     g.ldb = L.shape.out;
     g.c = out;
     g.ldc = L.shape.out;
-    k.gemm(g);
+    profile::timed(Counter::gemm_backward_data, [&] { k.gemm(g); });
     const std::size_t n = static_cast<std::size_t>(rows) * L.shape.out;
-    k.act_backward(L.shape.act, n, tape.y[l], out, out);
+    profile::timed(Counter::act_bias_backward,
+                   [&] { k.act_backward(L.shape.act, n, tape.y[l], out, out); });
     in = out;
     out = out == rho_a ? rho_b : rho_a;
   }
@@ -240,7 +244,10 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
       const std::size_t out = static_cast<std::size_t>(L.shape.out);
       const float* dyl = (l == count_ - 1 ? dy : tape.g[l]) + r0 * out;
       float* gl = tape.g[l] + r0 * out;
-      k.act_backward(L.shape.act, static_cast<std::size_t>(m) * out, tape.y[l] + r0 * out, dyl, gl);
+      profile::timed(Counter::act_bias_backward, [&] {
+        k.act_backward(L.shape.act, static_cast<std::size_t>(m) * out, tape.y[l] + r0 * out, dyl,
+                       gl);
+      });
       float* dst = l > 0 ? tape.g[l - 1] : dx;
       if (!dst) break;
       kernels::GemmArgs g;
@@ -254,7 +261,7 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
       g.ldb = L.shape.in;
       g.c = dst + r0 * static_cast<std::size_t>(L.shape.in);
       g.ldc = L.shape.in;
-      k.gemm(g);
+      profile::timed(Counter::gemm_backward_data, [&] { k.gemm(g); });
     }
   };
   pool.parallel_for(static_cast<std::size_t>(rows), kRowChunk, data_chunk);
@@ -286,8 +293,11 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
       g.c = grads_ + L.w + static_cast<std::size_t>(i0) * L.shape.out + j0;
       g.ldc = L.shape.out;
       g.accumulate = true;
-      k.gemm(g);
-      if (i0 == 0) k.colsum(rows, j1 - j0, tape.g[l] + j0, L.shape.out, grads_ + L.b + j0, true);
+      profile::timed(Counter::gemm_backward_weights, [&] { k.gemm(g); });
+      if (i0 == 0)
+        profile::timed(Counter::act_bias_backward, [&] {
+          k.colsum(rows, j1 - j0, tape.g[l] + j0, L.shape.out, grads_ + L.b + j0, true);
+        });
     }
   };
   pool.parallel_for(static_cast<std::size_t>(tile_start_[count_]), 1, weight_tiles);
@@ -304,6 +314,7 @@ void MlpCore::adam_step(ThreadPool& pool) noexcept {
   const kernels::AdamArgs args = adam_args(adam_, step_);
   const kernels::KernelTable& k = kernels::active();
   auto part = [&](std::size_t b, std::size_t e) {
+    const profile::Scope timed(Counter::adam);
     k.adam(e - b, params_ + b, grads_ + b, m_ + b, v_ + b, args);
   };
   pool.parallel_for(block_, kParamGrain, part);

@@ -4,15 +4,19 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/core/profile.hpp"
+
 namespace csro::losses {
 void q_target(int rows, const float* reward, const float* done, const float* v_target_next,
               float reward_scale, float gamma, float* y) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int k = 0; k < rows; ++k)
     y[k] = reward_scale * reward[k] + (1.0f - done[k]) * gamma * v_target_next[k];
 }
 
 float twin_q(int rows, const float* q1, const float* q2, const float* y, float* grad_q1,
              float* grad_q2) {
+  const profile::Scope timed(profile::Counter::loss);
   if (rows == 0) return 0.0f;
   const float g = static_cast<float>(2.0 / rows);
   double s1 = 0, s2 = 0;
@@ -28,6 +32,7 @@ float twin_q(int rows, const float* q1, const float* q2, const float* y, float* 
 
 float value(int rows, const float* v, const float* q1_new, const float* q2_new, const float* log_pi,
             bool max_entropy, float* grad_v) {
+  const profile::Scope timed(profile::Counter::loss);
   if (rows == 0) return 0.0f;
   const float g = static_cast<float>(2.0 / rows);
   double s = 0;
@@ -44,6 +49,7 @@ float value(int rows, const float* v, const float* q1_new, const float* q2_new, 
 float policy(int rows, int act_dim, const float* log_pi, const float* q1_new, const float* q2_new,
              const float* mean, const float* log_std, float w_mean, float w_std, float* grad_log_pi,
              float* grad_q1, float* grad_q2, float* grad_mean, float* grad_log_std) {
+  const profile::Scope timed(profile::Counter::loss);
   if (rows == 0) return 0.0f;
   const float inv_rows = static_cast<float>(1.0 / rows);
   double s = 0;
@@ -71,6 +77,7 @@ float policy(int rows, int act_dim, const float* log_pi, const float* q1_new, co
 
 float input_gradient_penalty(int rows, int width, int a_col, int act_dim, const float* gx,
                              float gp_weight, float* v) {
+  const profile::Scope timed(profile::Counter::loss);
   if (rows == 0) return 0.0f;
   const double inv = 1.0 / rows;
   double sum = 0.0;
@@ -100,6 +107,7 @@ double sigmoid(double x) {
 
 float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, float* div,
                          float* grad_c_policy) {
+  const profile::Scope timed(profile::Counter::loss);
   double sum = 0.0;
   for (int k = 0; k < rows; ++k) {
     const double sp = soft_relu(c_policy[k]);
@@ -113,6 +121,7 @@ float kl_dual_divergence(int rows, const float* c_data, const float* c_policy, f
 
 float dual_critic(int rows, const float* c_data, const float* c_policy, const float* c_interp,
                   float gp_weight, float* grad_data, float* grad_policy, float* grad_interp) {
+  const profile::Scope timed(profile::Counter::loss);
   if (rows == 0) return 0.0f;
   const double inv = 1.0 / rows;
   double div = 0.0, gp = 0.0;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/config/schema.hpp"
+#include "engine/core/profile.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/memory/arena.hpp"
@@ -108,8 +109,10 @@ class SacBackbone {
         if (out.clamped) out.clamped[k * A + i] = c != raw;
       }
     for (int i = 0; i < rows * A; ++i) out.eps[i] = noise.normal();
-    kernels::active().tanh_gaussian_forward(rows, A, out.mean, out.log_std, out.eps, out.u, out.a,
-                                            out.log_pi);
+    profile::timed(profile::Counter::math, [&] {
+      kernels::active().tanh_gaussian_forward(rows, A, out.mean, out.log_std, out.eps, out.u, out.a,
+                                              out.log_pi);
+    });
     x.set_policy_actions(rows, out.a);
   }
   // the step's own batch (on inputs(), into sample())
@@ -192,8 +195,10 @@ class SacBackbone {
   // step 13, second half: through the tanh-Gaussian into [d mean | d log-std] (none through a
   // clamped log-std), then the policy's Adam step.
   void update_policy(ThreadPool& pool, int rows) noexcept {
-    kernels::active().tanh_gaussian_backward(rows, A, pi_.log_std, pi_.eps, pi_.a, g_.a, g_.log_pi,
-                                             g_.mean, g_.log_std);
+    profile::timed(profile::Counter::math, [&] {
+      kernels::active().tanh_gaussian_backward(rows, A, pi_.log_std, pi_.eps, pi_.a, g_.a,
+                                               g_.log_pi, g_.mean, g_.log_std);
+    });
     for (int k = 0; k < rows; ++k)
       for (int i = 0; i < A; ++i) {
         const int e = k * A + i;
@@ -236,6 +241,7 @@ class SacBackbone {
     std::memcpy(x + S, z, sizeof(float) * L);
     const float* out = policy_.forward(pool, x, 1, act_tape_);
     if (deterministic) {
+      const profile::Scope timed(profile::Counter::math);
       kernels::active().tanh(A, out, action);
       return;
     }
@@ -244,6 +250,7 @@ class SacBackbone {
       ls[i] = std::clamp(out[A + i], kLogStdMin, kLogStdMax);
       eps[i] = rng.normal();
     }
+    const profile::Scope timed(profile::Counter::math);
     kernels::active().tanh_gaussian_forward(1, A, out, ls, eps, u, action, &logp);
   }
 

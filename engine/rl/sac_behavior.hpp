@@ -44,6 +44,7 @@
 
 #include "engine/config/schema.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/profile.hpp"
 #include "engine/core/rng.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/data/checkpoint.hpp"
@@ -156,12 +157,13 @@ class SacAgent {
     float* a = s_.one + 4 * A;
     for (int d = 0; d < A; ++d) mean[d] = out[d];
     if (!sample) {
-      k.tanh(A, mean, a);
+      profile::timed(profile::Counter::math, [&] { k.tanh(A, mean, a); });
     } else {
       log_std_map(1, out, ls, u);  // u: scratch for tanh(x)
       for (int d = 0; d < A; ++d) eps[d] = rng.normal();
       float logp = 0.0f;
-      k.tanh_gaussian_forward(1, A, mean, ls, eps, u, a, &logp);
+      profile::timed(profile::Counter::math,
+                     [&] { k.tanh_gaussian_forward(1, A, mean, ls, eps, u, a, &logp); });
     }
     Action r;
     for (int d = 0; d < A; ++d) r[d] = a[d] < -1.0f ? -1.0f : (a[d] > 1.0f ? 1.0f : a[d]);
@@ -249,8 +251,10 @@ class SacAgent {
       for (std::size_t r = 0; r < b; ++r)
         for (int d = 0; d < A; ++d)
           s_.grad_a[r * A + d] = s_.dx1[r * (S + A) + S + d] + s_.dx2[r * (S + A) + S + d];
-      k.tanh_gaussian_backward(B, A, s_.log_std, eps_pi, s_.a, s_.grad_a, s_.grad_logp,
-                               s_.grad_mean, s_.grad_ls);
+      profile::timed(profile::Counter::math, [&] {
+        k.tanh_gaussian_backward(B, A, s_.log_std, eps_pi, s_.a, s_.grad_a, s_.grad_logp,
+                                 s_.grad_mean, s_.grad_ls);
+      });
       // back through log_std = min + half (tanh(x) + 1): d/dx = half (1 - tanh^2)
       for (std::size_t r = 0; r < b; ++r)
         for (int d = 0; d < A; ++d) {
@@ -271,7 +275,9 @@ class SacAgent {
       st.alpha_loss = alpha * c_mean;
       float grad = c_mean * alpha;
       ++alpha_steps_;
-      k.adam(1, &log_alpha_, &grad, &alpha_m_, &alpha_v_, nn::adam_args(adam_, alpha_steps_));
+      profile::timed(profile::Counter::adam, [&] {
+        k.adam(1, &log_alpha_, &grad, &alpha_m_, &alpha_v_, nn::adam_args(adam_, alpha_steps_));
+      });
     }
 
     if (step % target_every_ == 0) {
@@ -354,6 +360,7 @@ class SacAgent {
  private:
   float alpha_value() const noexcept {
     float out = 0.0f;
+    const profile::Scope timed(profile::Counter::math);
     kernels::active().exp(1, &log_alpha_, &out);
     return out;
   }
@@ -361,6 +368,7 @@ class SacAgent {
   // actor output rows x 2A -> log_std (rows x A); tanh(x) kept in tanh_out for the backward
   void log_std_map(int rows, const float* out, float* ls, float* tanh_out) const noexcept {
     const kernels::KernelTable& k = kernels::active();
+    const profile::Scope timed(profile::Counter::math);  // one call for all rows: A is tiny
     for (int r = 0; r < rows; ++r) {
       k.tanh(A, out + static_cast<std::size_t>(r) * 2 * A + A, tanh_out + r * A);
       for (int d = 0; d < A; ++d) {
@@ -380,6 +388,7 @@ class SacAgent {
       for (int d = 0; d < A; ++d)
         s_.mean[static_cast<std::size_t>(r) * A + d] = out[static_cast<std::size_t>(r) * 2 * A + d];
     log_std_map(B, out, s_.log_std, s_.tanh_ls);
+    const profile::Scope timed(profile::Counter::math);
     kernels::active().tanh_gaussian_forward(B, A, s_.mean, s_.log_std, eps, s_.u, s_.a, s_.logp);
   }
 

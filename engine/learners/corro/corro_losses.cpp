@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "engine/core/fatal.hpp"
+#include "engine/core/profile.hpp"
 
 namespace csro::losses {
 
@@ -22,6 +23,7 @@ double dot(const float* a, const float* b, int n) {
 }  // namespace
 
 void cvae_reparameterise(int rows, int z_dim, const float* enc, const float* eps, float* u) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int r = 0; r < rows; ++r) {
     const float* m = enc + static_cast<std::ptrdiff_t>(r) * 2 * z_dim;
     const float* log_v = m + z_dim;
@@ -34,6 +36,7 @@ void cvae_reparameterise(int rows, int z_dim, const float* enc, const float* eps
 
 void cvae_reparameterise_backward(int rows, int z_dim, const float* enc, const float* eps,
                                   const float* grad_u, float* grad_enc) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int r = 0; r < rows; ++r) {
     const float* log_v = enc + static_cast<std::ptrdiff_t>(r) * 2 * z_dim + z_dim;
     float* g_m = grad_enc + static_cast<std::ptrdiff_t>(r) * 2 * z_dim;
@@ -47,6 +50,7 @@ void cvae_reparameterise_backward(int rows, int z_dim, const float* enc, const f
 }
 
 float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc) {
+  const profile::Scope timed(profile::Counter::loss);
   const double scale = static_cast<double>(beta) / rows;
   double sum = 0.0;
   for (int r = 0; r < rows; ++r) {
@@ -66,6 +70,7 @@ float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc
 
 float cvae_reconstruction(int rows, int obs_dim, const float* dec, const float* next_obs,
                           const float* reward, float* grad_dec) {
+  const profile::Scope timed(profile::Counter::loss);
   const int w = obs_dim + 1;
   const double n_obs = static_cast<double>(rows) * obs_dim;
   double obs_sum = 0.0, rew_sum = 0.0;
@@ -86,6 +91,7 @@ float cvae_reconstruction(int rows, int obs_dim, const float* dec, const float* 
 }
 
 void l2_normalize(int rows, int width, const float* x, float* y, float* norms) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int r = 0; r < rows; ++r) {
     const float* xr = x + static_cast<std::ptrdiff_t>(r) * width;
     const double n = std::max(std::sqrt(dot(xr, xr, width)), kNormEps);
@@ -97,6 +103,7 @@ void l2_normalize(int rows, int width, const float* x, float* y, float* norms) {
 
 void l2_normalize_backward(int rows, int width, const float* y, const float* norms,
                            const float* grad_y, float* grad_x) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int r = 0; r < rows; ++r) {
     const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r) * width;
     float* gx = grad_x + o;
@@ -112,6 +119,7 @@ void l2_normalize_backward(int rows, int width, const float* y, const float* nor
 
 float info_nce(int b, int m_neg, int latent, const float* q, const float* k, const float* n,
                float tau, float* grad_q, float* grad_k, float* grad_n) {
+  const profile::Scope timed(profile::Counter::loss);
   CSRO_ASSERT(m_neg <= kMaxNegatives);
   const double inv_tau = 1.0 / tau, inv_b = 1.0 / b;
   std::array<double, kMaxNegatives + 1> logit{};
@@ -148,6 +156,7 @@ float info_nce(int b, int m_neg, int latent, const float* q, const float* k, con
 
 void attention_aggregate(int tasks, int n, int latent, const float* e, const float* w, float bias,
                          float* weights, float* z) {
+  const profile::Scope timed(profile::Counter::loss);
   for (int t = 0; t < tasks; ++t) {
     const float* et = e + static_cast<std::ptrdiff_t>(t) * n * latent;
     float* a = weights + static_cast<std::ptrdiff_t>(t) * n;
@@ -171,6 +180,7 @@ void attention_aggregate(int tasks, int n, int latent, const float* e, const flo
 
 float attention_aggregate_backward(int tasks, int n, int latent, const float* e,
                                    const float* weights, const float* grad_z, float* grad_w) {
+  const profile::Scope timed(profile::Counter::loss);
   CSRO_ASSERT(latent <= kMaxLatent);
   std::array<double, kMaxLatent> gw{};
   double g_bias = 0.0;

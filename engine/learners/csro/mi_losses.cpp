@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/core/profile.hpp"
 #include "kernels/kernels.hpp"
 
 namespace csro::losses {
@@ -11,9 +12,9 @@ namespace {
 const kernels::KernelTable& K() {
   return kernels::active();
 }
-}  // namespace
 
-void club_gaussian(int rows, int latent, const float* head, float* mu, float* var) {
+// club_gaussian without its profile counter, for variational_fit (one loss call, not two)
+void gaussian_head(int rows, int latent, const float* head, float* mu, float* var) {
   for (int r = 0; r < rows; ++r) {
     const float* h = head + static_cast<std::ptrdiff_t>(r) * 2 * latent;
     std::memcpy(mu + static_cast<std::ptrdiff_t>(r) * latent, h, sizeof(float) * latent);
@@ -21,12 +22,19 @@ void club_gaussian(int rows, int latent, const float* head, float* mu, float* va
                  var + static_cast<std::ptrdiff_t>(r) * latent);
   }
 }
+}  // namespace
+
+void club_gaussian(int rows, int latent, const float* head, float* mu, float* var) {
+  const profile::Scope timed(profile::Counter::loss);
+  gaussian_head(rows, latent, head, mu, var);
+}
 
 float variational_fit(int rows, int latent, const float* e, const float* head, float w_vd,
                       float* mu, float* var, float* scratch, float* grad_head) {
+  const profile::Scope timed(profile::Counter::loss);
   const std::size_t count = static_cast<std::size_t>(rows) * latent;
   if (count == 0) return 0.0f;
-  club_gaussian(rows, latent, head, mu, var);
+  gaussian_head(rows, latent, head, mu, var);
   float* nll = scratch;  // count floats, reused for d/dmu below
   K().gaussian_nll_forward(count, e, mu, var, nll);
   double sum = 0.0;
@@ -55,6 +63,7 @@ ClubNegatives club_negatives_of(const std::string& name) noexcept {
 
 float club_upper_bound(int tasks, int n, int latent, const float* e, const float* mu,
                        const float* var, float w_club, float* grad_e, ClubNegatives negatives) {
+  const profile::Scope timed(profile::Counter::loss);
   if (tasks == 0 || n == 0) return 0.0f;
   if (negatives == ClubNegatives::batch) {
     // one block of tasks * n rows: pos = mean over every row, as the mean of the tasks' means
@@ -78,6 +87,7 @@ float club_upper_bound(int tasks, int n, int latent, const float* e, const float
 
 float focal_distance_metric(int tasks, int latent, const float* z, const std::int32_t* task_ids,
                             float w_z, float* grad_z) {
+  const profile::Scope timed(profile::Counter::loss);
   return w_z * K().focal_loss(tasks, latent, z, task_ids, w_z, grad_z);
 }
 
