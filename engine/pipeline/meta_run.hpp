@@ -7,7 +7,9 @@
 // restores those files from the checkpoint, so a run killed at any moment and resumed ends with
 // the same bytes as an uninterrupted one: training randomness lives in the learner's RNG streams
 // (saved), and every evaluation run has its own stream keyed by (seed, iteration, task, run).
-// Wall-clock figures go to timing.csv and results.json only, never into the compared files.
+// Wall-clock figures go to timing.csv, results.json and the profiling counters (profile.json,
+// core/profile.hpp: stage.load, stage.train, stage.eval, stage.checkpoint and a staged learner's
+// stages are timed here) only, never into the compared files.
 #pragma once
 
 #include <algorithm>
@@ -24,6 +26,7 @@
 #include "engine/config/config.hpp"
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/profile.hpp"
 #include "engine/core/progress.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/data/checkpoint.hpp"
@@ -87,7 +90,9 @@ class MetaRun {
     std::string progress = progress_header<Learner>(), jsonl;
     EvalSummary last;
     const fs::path ckpt = dir_ / "checkpoints" / "latest.ckpt";
-    if (fs::exists(ckpt)) resume(ckpt, iteration, progress, jsonl, last);
+    if (fs::exists(ckpt))
+      profile::timed(profile::Counter::load,
+                     [&] { resume(ckpt, iteration, progress, jsonl, last); });
     if constexpr (StagedLearner<Learner>)
       train_stages(ckpt, train, show_progress, progress, jsonl, last);
 
@@ -98,16 +103,19 @@ class MetaRun {
     for (; iteration < iters; ++iteration) {
       const auto t0 = std::chrono::steady_clock::now();
       std::array<double, Learner::kColumns.size()> sums{};
-      for (int s = 0; s < steps; ++s) {
-        const auto v = learner_->step(pool_, train).values();
-        for (std::size_t i = 0; i < v.size(); ++i) sums[i] += v[i];
-        bar.update(static_cast<std::uint64_t>(iteration) * steps + s + 1,
-                   fmt::format("it {} {} {:.3g}", iteration, Learner::kColumns[0], v[0]));
+      {
+        const profile::Scope training(profile::Counter::train);
+        for (int s = 0; s < steps; ++s) {
+          const auto v = learner_->step(pool_, train).values();
+          for (std::size_t i = 0; i < v.size(); ++i) sums[i] += v[i];
+          bar.update(static_cast<std::uint64_t>(iteration) * steps + s + 1,
+                     fmt::format("it {} {} {:.3g}", iteration, Learner::kColumns[0], v[0]));
+        }
       }
       const auto t1 = std::chrono::steady_clock::now();
       const bool eval_now = (iteration + 1) % cfg_.algo.eval_every == 0 || iteration + 1 == iters;
       if (eval_now) {
-        last = evaluate(iteration);
+        last = profile::timed(profile::Counter::eval, [&] { return evaluate(iteration); });
         jsonl += last.jsonl;
       }
       progress +=
@@ -126,7 +134,8 @@ class MetaRun {
         write_file_atomic(dir_ / "trajectories.jsonl", last.trajectories);
       if (!last.latents.empty()) write_file_atomic(dir_ / "latents.jsonl", last.latents);
       if ((iteration + 1) % cfg_.util.checkpoint_every == 0 || iteration + 1 == iters)
-        checkpoint(ckpt, iteration + 1, progress, jsonl, last);
+        profile::timed(profile::Counter::checkpoint,
+                       [&] { checkpoint(ckpt, iteration + 1, progress, jsonl, last); });
     }
     bar.finish();
     write_file_atomic(dir_ / "timing.csv", timing);
@@ -140,6 +149,8 @@ class MetaRun {
   void train_stages(const fs::path& ckpt, std::span<const TaskBuffer* const> train,
                     bool show_progress, const std::string& progress, const std::string& jsonl,
                     const EvalSummary& last) {
+    static_assert(Learner::kStages.size() <= profile::kLearnerStages,
+                  "profile.hpp has a counter for at most kLearnerStages stages");
     if (stage_log_.empty()) stage_log_ = "stage,update,loss\n";
     std::string timing = "stage,seconds\n";
     const int first_stage = stages_done_;
@@ -150,28 +161,40 @@ class MetaRun {
       const std::int64_t window = std::max<std::int64_t>(1, updates / 100);
       Progress bar(std::string(name), static_cast<std::uint64_t>(updates),
                    show_progress ? stderr : nullptr);
-      learner_->begin_stage(s);
-      double sum = 0.0;
-      float final_loss = 0.0f;
-      for (std::int64_t u = 0; u < updates; ++u) {
-        sum += learner_->stage_step(s, pool_, train);
-        if ((u + 1) % window == 0 || u + 1 == updates) {
-          const std::int64_t n = (u + 1) % window == 0 ? window : (u + 1) % window;
-          final_loss = static_cast<float>(sum / static_cast<double>(n));
-          stage_log_ += fmt::format("{},{},{}\n", name, u + 1, final_loss);
-          sum = 0.0;
-          bar.update(static_cast<std::uint64_t>(u + 1), fmt::format("loss {:.3g}", final_loss));
+      {
+        const profile::Scope staged(profile::learner_stage(s));
+        learner_->begin_stage(s);
+        double sum = 0.0;
+        float final_loss = 0.0f;
+        for (std::int64_t u = 0; u < updates; ++u) {
+          sum += learner_->stage_step(s, pool_, train);
+          if ((u + 1) % window == 0 || u + 1 == updates) {
+            const std::int64_t n = (u + 1) % window == 0 ? window : (u + 1) % window;
+            final_loss = static_cast<float>(sum / static_cast<double>(n));
+            stage_log_ += fmt::format("{},{},{}\n", name, u + 1, final_loss);
+            sum = 0.0;
+            bar.update(static_cast<std::uint64_t>(u + 1), fmt::format("loss {:.3g}", final_loss));
+          }
         }
+        bar.finish();
+        learner_->end_stage(s, final_loss);
       }
-      bar.finish();
-      learner_->end_stage(s, final_loss);
       write_file_atomic(dir_ / "stages.csv", stage_log_);
       stages_done_ = s + 1;
-      checkpoint(ckpt, 0, progress, jsonl, last);
+      profile::timed(profile::Counter::checkpoint,
+                     [&] { checkpoint(ckpt, 0, progress, jsonl, last); });
       timing += fmt::format("{},{:.3f}\n", name, seconds(t0, std::chrono::steady_clock::now()));
     }
     // wall times stay out of compared files; a resume after the last stage writes none
     if (stages_done_ > first_stage) write_file_atomic(dir_ / "stages_timing.csv", timing);
+  }
+
+  // The names of the learner's stages before its steps (none for most learners), for profile.json.
+  static std::vector<std::string> stage_names() {
+    std::vector<std::string> out;
+    if constexpr (StagedLearner<Learner>)
+      for (std::string_view s : Learner::kStages) out.emplace_back(s);
+    return out;
   }
 
   double wall_seconds() const { return wall_seconds_; }

@@ -20,14 +20,26 @@
 #include "engine/core/atomic_file.hpp"
 #include "engine/core/dir_lock.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/profile.hpp"
 #include "engine/core/thread_pool.hpp"
 #include "engine/data/hash.hpp"
 #include "engine/dist/work_queue.hpp"
 #include "engine/dist/world.hpp"
 #include "engine/pipeline/meta_run.hpp"
 #include "engine/pipeline/run_dir.hpp"
+#include "kernels/kernels.hpp"
 
 namespace csro::pipeline {
+
+// profile.json: the run's profiling counters (core/profile.hpp), written just before results.json.
+// Timing only, like timing.csv: results.json does not list it among the files it summarises, and
+// no checkpoint holds it, so its values never reach the bytes the determinism tests pin.
+template <class Run>
+void write_profile_json(const fs::path& dir, const profile::Profile& prof, int threads) {
+  const profile::JsonMeta meta{threads, std::string(kernels::name(kernels::active().variant)),
+                               Run::stage_names()};
+  write_file_atomic(dir / "profile.json", profile::to_json(prof.snapshot(), meta));
+}
 
 // results.json: what a finished run is (env, algo, seed, config hash), its final test returns per
 // protocol and task, the sha256 of the files it summarises, and its wall times.
@@ -77,6 +89,7 @@ int run_stages(const config::Config& cfg, const std::string& file, const fs::pat
   // every config check before anything is written or any long work starts
   collect::check_config_for<E>(cfg);
   Run::Learner::check_config(cfg, file);
+  const bool profiling = profile::enabled_by_env();  // CSRO_PROFILE=0 turns the counters off
   const bool spread = reach == dist::Reach::all_ranks && dist::distributed();
   std::optional<DirLock> lock;
   const fs::path results_file = dir / "results.json";
@@ -110,6 +123,10 @@ int run_stages(const config::Config& cfg, const std::string& file, const fs::pat
   const std::string state = spread ? dist::decide_on_root(claim) : claim();
   if (spread) check_dir_is_shared(dir);
   if (state == "finished") return 0;
+  // this invocation's counters (a resumed run's profile.json covers its last invocation only);
+  // the pool's workers record into it through the jobs this thread hands them
+  profile::Profile prof(profiling, pool.threads() + 1);
+  const profile::Bind bound(prof);
 
   if (dist::is_root() || !spread)
     std::fprintf(stderr, "csro: run %s (%s, %s, seed %lld) in %s\n", file.c_str(),
@@ -119,7 +136,8 @@ int run_stages(const config::Config& cfg, const std::string& file, const fs::pat
   collect::Options copt;
   copt.progress = interactive;
   copt.reach = reach;
-  const collect::Result collected = collect::collect<E>(cfg, pool, dir, copt);
+  const collect::Result collected = profile::timed(
+      profile::Counter::collect, [&] { return collect::collect<E>(cfg, pool, dir, copt); });
   const auto t1 = std::chrono::steady_clock::now();
   if (spread) {
     dist::collectives_done();
@@ -132,7 +150,7 @@ int run_stages(const config::Config& cfg, const std::string& file, const fs::pat
                std::chrono::duration<double>(t1 - t0).count(), collected.update_gflops());
 
   Run run(cfg, file, dir, pool);
-  run.load_datasets();
+  profile::timed(profile::Counter::load, [&] { run.load_datasets(); });
   const EvalSummary last = run.train_and_evaluate(interactive);
   const auto t2 = std::chrono::steady_clock::now();
 
@@ -140,6 +158,7 @@ int run_stages(const config::Config& cfg, const std::string& file, const fs::pat
                                                  std::chrono::duration<double>(t2 - t0).count(),
                                                  std::chrono::duration<double>(t1 - t0).count(),
                                                  std::chrono::duration<double>(t2 - t1).count());
+  write_profile_json<Run>(dir, prof, pool.threads());
   write_file_atomic(results_file, results.dump(2) + "\n");
   if (interactive) print_results_table(results, results_file, cfg.algo.num_evals);
   return 0;

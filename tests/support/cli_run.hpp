@@ -62,6 +62,8 @@ inline std::vector<std::pair<std::string, std::string>> fingerprint(const fs::pa
     if (rel.find("timing") != std::string::npos || fs::path(rel).filename() == "results.json")
       continue;
     if (fs::path(rel).filename() == "csro.lock") continue;  // the holder's pid, not an output
+    // the profiling counters (core/profile.hpp) are wall-clock times, like timing.csv
+    if (fs::path(rel).filename() == "profile.json") continue;
     if (fs::path(rel).filename() == "config.toml") {  // a sweep's runs have theirs one level down
       std::ifstream in(f);
       std::string hash_line;
