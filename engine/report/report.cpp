@@ -22,6 +22,7 @@
 #include "engine/core/error.hpp"
 #include "engine/report/aggregate.hpp"
 #include "engine/report/meter.hpp"
+#include "engine/report/profile_table.hpp"
 #include "envs/robots.hpp"
 
 extern char** environ;
@@ -428,6 +429,11 @@ void env_section(std::string& md, std::string& meter_csv, const std::string& env
       "\nMean over seeds of results.json `stage_seconds` and `wall_seconds` (wall-clock time of "
       "`csro run`; "
       "a resumed run counts only its last invocation).\n";
+
+  // where that time went: the profiling counters of profile.json (report/profile_table.hpp)
+  ProfileSection profiled = profile_section(env, groups);
+  md += profiled.markdown;
+  if (profiled.figure) add_figure(md, std::move(*profiled.figure), figures, figure_no);
 
   std::vector<Figure> mine;
   mine.push_back(curves_figure(env, groups));

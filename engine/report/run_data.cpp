@@ -356,6 +356,45 @@ Probe parse_latents_jsonl(std::istream& in, const std::string& file) {
   return out;
 }
 
+RunProfile parse_profile_json(std::string_view text, const std::string& file) {
+  const json j = parse_json(text, file, 0);
+  if (!j.is_object()) bad(file, 0, "", "a JSON object (csro run's profiling counters)", shown(j));
+  const std::int64_t version = integer(j, "version", "", file, 0);
+  if (version != 1) bad(file, 0, "version", "1", std::to_string(version));
+  RunProfile p;
+  const json& enabled = member(j, "enabled", "", file, 0);
+  if (!enabled.is_boolean()) bad(file, 0, "enabled", "true or false", shown(enabled));
+  p.enabled = enabled.get<bool>();
+  auto non_negative = [&](const json& obj, const std::string& key, const std::string& path) {
+    const double v = number(obj, key, path, file, 0);
+    if (v < 0) bad(file, 0, key_path(path, key), "a number >= 0", shown(obj[key]));
+    return v;
+  };
+  p.wall_seconds = non_negative(j, "wall_seconds", "");
+  const std::int64_t threads = integer(j, "threads", "", file, 0);
+  if (threads < 1 || threads > 1 << 20)
+    bad(file, 0, "threads", "a thread count >= 1", std::to_string(threads));
+  p.threads = static_cast<int>(threads);
+  p.kernel_variant = str(j, "kernel_variant", "", file, 0);
+  const json& counters = member(j, "counters", "", file, 0);
+  if (!counters.is_array()) bad(file, 0, "counters", "an array of counters", shown(counters));
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < counters.size(); ++i) {
+    const std::string path = fmt::format("counters[{}]", i);
+    ProfileCounter c;
+    c.name = str(counters[i], "name", path, file, 0);
+    if (!names.insert(c.name).second)
+      bad(file, 0, path + ".name", "a counter name not given before", shown(counters[i]["name"]));
+    c.calls = integer(counters[i], "calls", path, file, 0);
+    if (c.calls < 0) bad(file, 0, path + ".calls", "an integer >= 0", std::to_string(c.calls));
+    c.seconds = non_negative(counters[i], "seconds", path);
+    c.mean_us = non_negative(counters[i], "mean_us", path);
+    c.share = non_negative(counters[i], "share", path);
+    p.counters.push_back(std::move(c));
+  }
+  return p;
+}
+
 std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::string& file) {
   std::vector<TaskTrace> out;
   std::string text;
@@ -385,7 +424,8 @@ Run load_run(const fs::path& dir) {
   run.dir = dir;
   const fs::path results = dir / "results.json", progress = dir / "progress.csv",
                  eval = dir / "eval.jsonl", traces = dir / "trajectories.jsonl",
-                 config = dir / "config.toml", latents = dir / "latents.jsonl";
+                 config = dir / "config.toml", latents = dir / "latents.jsonl",
+                 profile = dir / "profile.json";
   run.results = parse_results_json(
       read_text(results, "the results.json that csro run writes when it finishes"),
       results.string());
@@ -432,6 +472,10 @@ Run load_run(const fs::path& dir) {
            .found = first.substr(head.size()),
            .message = "config.toml and results.json are of different runs"});
     run.config = config::load_text(text, config);
+  }
+  if (fs::is_regular_file(profile, ec)) {
+    run.profile = parse_profile_json(read_text(profile, "profile.json"), profile.string());
+    run.has_profile = true;
   }
   if (fs::is_regular_file(latents, ec)) {
     std::ifstream latents_in(latents);

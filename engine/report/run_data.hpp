@@ -3,7 +3,9 @@
 // A run directory is one `csro run` wrote: it holds config.toml (the resolved config), results.json
 // (written last, so its presence means the run finished), progress.csv, eval.jsonl and, for runs
 // made after they were added, trajectories.jsonl (the context traces) and latents.jsonl (the
-// latent probe of the context-shift meter, meter.hpp). Every parser takes the text plus the file
+// latent probe of the context-shift meter, meter.hpp) and profile.json (the profiling counters,
+// engine/core/profile.hpp; timing only, so results.json does not vouch for it). Every parser takes
+// the text plus the file
 // name it came from, and throws csro::Error (exit code 2) naming that file, the line and the key on
 // bad input, so the tests can feed strings and the command feeds files.
 #pragma once
@@ -102,6 +104,22 @@ struct TaskTrace {
   std::vector<double> z;
 };
 
+// profile.json: the profiling counters of the run's last `csro run` invocation
+struct ProfileCounter {
+  std::string name;  // "stage.train", "kernel.gemm_forward", ...
+  std::int64_t calls = 0;
+  double seconds = 0;  // summed over the threads that recorded it
+  double mean_us = 0;  // per call (0 without calls)
+  double share = 0;    // seconds / wall_seconds
+};
+struct RunProfile {
+  bool enabled = false;  // false: made with CSRO_PROFILE=0, no counters
+  double wall_seconds = 0;
+  int threads = 0;
+  std::string kernel_variant;
+  std::vector<ProfileCounter> counters;  // in the file's order
+};
+
 struct Run {
   std::filesystem::path dir;
   // config.toml read with this build's loader (defaults for keys it lacks); empty when the run
@@ -114,6 +132,8 @@ struct Run {
   std::vector<TaskTrace> traces;
   bool has_probe = false;  // latents.jsonl was there
   Probe probe;
+  bool has_profile = false;  // profile.json was there
+  RunProfile profile;
 };
 
 Results parse_results_json(std::string_view text, const std::string& file);
@@ -126,10 +146,15 @@ std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::str
 // array of draws, each a non-empty array of finite numbers, one width in the whole file); every
 // task has an "offline" line. Bad input: csro::Error naming the file, the line and the key.
 Probe parse_latents_jsonl(std::istream& in, const std::string& file);
+// version 1; enabled (a boolean), wall_seconds (>= 0), threads (an integer >= 1), kernel_variant
+// (a non-empty string) and counters: an array of {name (a non-empty string, each once), calls (an
+// integer >= 0), seconds, mean_us, share (finite numbers >= 0)}. Keys it does not know are
+// ignored. Bad input: csro::Error naming the file and the key ("counters[3].calls").
+RunProfile parse_profile_json(std::string_view text, const std::string& file);
 
-// Reads every file of one run directory (config.toml, trajectories.jsonl and latents.jsonl are
-// optional). latents.jsonl must be of eval.jsonl's last iteration, with an "offline" line for
-// every test task of it, and of eval.jsonl's latent width.
+// Reads every file of one run directory (config.toml, trajectories.jsonl, latents.jsonl and
+// profile.json are optional). latents.jsonl must be of eval.jsonl's last iteration, with an
+// "offline" line for every test task of it, and of eval.jsonl's latent width.
 Run load_run(const std::filesystem::path& dir);
 
 // True when `dir` looks like a run directory: it has results.json, progress.csv, eval.jsonl or a

@@ -232,6 +232,9 @@ inline void report_input(Bytes in) {
       case 5:
         (void)report::parse_collect_csv(text, "collect.csv");
         break;
+      case 6:
+        (void)report::parse_profile_json(text, "profile.json");
+        break;
       default: {
         std::istringstream s{std::string(text)};
         (void)report::parse_trajectories_jsonl(s, "trajectories.jsonl");

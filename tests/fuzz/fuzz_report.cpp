@@ -1,5 +1,5 @@
 // libFuzzer target: the report's readers (results.json, progress.csv, eval.jsonl,
-// trajectories.jsonl), one picked by the first byte.
+// trajectories.jsonl, latents.jsonl, collect.csv, profile.json), one picked by the first byte.
 // What counts as a finding: fuzz_entries.hpp; how to run it: tests/fuzz/README.md.
 #include <cstddef>
 #include <cstdint>

@@ -122,7 +122,7 @@ put("checkpoint", "flipped.ckpt", flip(trainer, [40, 200]))
 put("checkpoint", "trailing.ckpt", trainer + b"\0" * 8)
 put("checkpoint", "empty.ckpt", b"")
 
-# ---- report: the selector byte ('0'..'5', see fuzz_entries.hpp), then the file
+# ---- report: the selector byte ('0'..'6', see fuzz_entries.hpp), then the file
 results = read(os.path.join(run, "results.json"))
 progress = read(os.path.join(run, "progress.csv"))
 evals = read(os.path.join(run, "eval.jsonl"))
@@ -149,6 +149,11 @@ if os.path.exists(os.path.join(run, "latents.jsonl")):  # runs with the latent p
 collect_csv = read(os.path.join(run, "collect.csv"))
 put("report", "collect.csv", b"5" + collect_csv)
 put("report", "collect_bad_cell.csv", b"5" + collect_csv.replace(b",", b",x", 1))
+if os.path.exists(os.path.join(run, "profile.json")):  # runs with the profiling counters
+    prof = read(os.path.join(run, "profile.json"))
+    put("report", "profile.json", b"6" + prof)
+    put("report", "profile_truncated.json", b"6" + prof[: len(prof) // 2])
+    put("report", "profile_negative_calls.json", b"6" + prof.replace(b'"calls": 1', b'"calls": -1', 1))
 EOF
 
 du -sh "$out"
