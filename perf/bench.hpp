@@ -1,6 +1,7 @@
 // The run: options, the figures collected so far, the measured peaks, the output tables.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -8,6 +9,10 @@
 #include "kernels/kernels.hpp"
 #include "perf/harness.hpp"
 #include "perf/peak.hpp"
+
+namespace csro {
+class TaskBuffer;
+}
 
 namespace csro::perf {
 
@@ -20,6 +25,8 @@ struct Context {
   Table net_table{{"benchmark", "ours us", "ours GFLOP/s", "% peak", "eigen us", "torch us",
                    "eigen/ours", "torch/ours", "target", "met"}};
   Table check_table{{"target", "figure", "value", "met"}};
+  Table profile_table{{"workload (bench_profile.cpp)", "counters off us", "counters on us",
+                       "overhead %", "timed calls", "ns per timed call"}};
   // non-empty when libtorch ran on a BLAS that makes its ratios no fair baseline (the reference
   // BLAS, or one we could not identify): printed beside every torch ratio (MachineInfo)
   std::string torch_ratio_note;
@@ -51,6 +58,10 @@ void bench_nets(Context& ctx);
 void bench_envs(Context& ctx);       // env steps/s of the Box2D robots beside raw b2World::Step
 void bench_csro_step(Context& ctx);  // bench_trainer.cpp
 void check_csro_step(Context& ctx);  // after finish_percentages
+void bench_profile(Context& ctx);    // the profiling counters on and off (bench_profile.cpp)
+
+// 30 tasks of random-action point-robot episodes (bench_trainer.cpp)
+std::vector<std::unique_ptr<TaskBuffer>> random_point_data(int tasks, int episodes);
 
 // The BLAS that provides sgemm_ in this process (the one libtorch's dense products call), asked
 // of the dynamic linker at run time: Debian's libtorch links libblas.so.3, which is netlib's

@@ -57,6 +57,8 @@ double csro_step_flops(int T, int N, int B) {
   return f;
 }
 
+}  // namespace
+
 // 30 training tasks of random-action point-robot episodes (the step's cost does not depend on
 // the data's values).
 std::vector<std::unique_ptr<TaskBuffer>> random_point_data(int tasks, int episodes) {
@@ -93,8 +95,6 @@ std::vector<std::unique_ptr<TaskBuffer>> random_point_data(int tasks, int episod
   }
   return out;
 }
-
-}  // namespace
 
 void bench_sac_update(Context& ctx);
 

@@ -142,6 +142,8 @@ int main(int argc, char** argv) {
   bench_csro_step(ctx);
   std::fprintf(stderr, "envs...\n");
   bench_envs(ctx);
+  std::fprintf(stderr, "profiling counters...\n");
+  bench_profile(ctx);
   std::fprintf(stderr, "fma peaks again...\n");
   bench_peaks(ctx);
   finish_percentages(ctx);
@@ -159,6 +161,13 @@ int main(int argc, char** argv) {
     if (!ctx.torch_ratio_note.empty())
       std::printf("* torch/ours: %s\n", ctx.torch_ratio_note.c_str());
     std::printf("\n");
+  }
+  if (!ctx.profile_table.empty()) {
+    std::printf("%s", show(ctx.profile_table).c_str());
+    std::printf(
+        "(the profiling counters off, as with CSRO_PROFILE=0, and on, as in every csro run; best "
+        "median of 3 alternating measurements each; ns per timed call = (on - off) / timed calls)"
+        "\n\n");
   }
   if (!ctx.check_table.empty()) std::printf("%s\n", show(ctx.check_table).c_str());
 
