@@ -291,14 +291,18 @@ class MetaRun {
       stages.finish();
       write_file_atomic(dir_ / "stages.csv", stage_log_);
     }
-    auto scores = c.reader("last_eval");
-    last.per_task.resize(split_.eval.size());
-    for (auto& ts : last.per_task) {
-      ts.task = scores.template get<std::int32_t>();
-      for (float& v : ts.by_protocol) v = scores.template get<float>();
+    // last_eval is empty until the first evaluation: a checkpoint after a staged learner's stage
+    // or before the first of algo.eval_every iterations holds no scores
+    if (!c.section("last_eval").empty()) {
+      auto scores = c.reader("last_eval");
+      last.per_task.resize(split_.eval.size());
+      for (auto& ts : last.per_task) {
+        ts.task = scores.template get<std::int32_t>();
+        for (float& v : ts.by_protocol) v = scores.template get<float>();
+      }
+      scores.finish();
+      last.average();
     }
-    scores.finish();
-    last.average();
     // the files as they were at the checkpoint (a kill may have left newer rows behind)
     write_file_atomic(dir_ / "progress.csv", progress);
     write_file_atomic(dir_ / "eval.jsonl", jsonl);

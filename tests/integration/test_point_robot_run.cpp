@@ -21,6 +21,7 @@
 #include "engine/data/hash.hpp"
 #include "engine/eval/latent_probe.hpp"
 #include "tests/support/cli_run.hpp"
+#include "tests/support/tiny_point_run.hpp"
 
 namespace fs = std::filesystem;
 
@@ -29,29 +30,9 @@ namespace {
 const std::string kBinary = csro::test::kCsroBinary;
 const std::string kConfig = std::string(CSRO_SOURCE_DIR) + "/configs/point_robot.toml";
 
-// A few hundred steps of everything: 12 tasks (9 train, test tasks 2 6 10), SAC agents of 300
-// steps, 3 meta-training iterations of 4 steps.
-const std::vector<std::string> kTiny = {"env.n_tasks=12",
-                                        "env.n_train_tasks=9",
-                                        "env.n_eval_tasks=3",
-                                        "collect.hidden_size=256",
-                                        "collect.batch_size=32",
-                                        "collect.total_steps=300",
-                                        "collect.seed_steps=100",
-                                        "collect.eval_every=100",
-                                        "collect.det_eval_episodes=1",
-                                        "collect.sample_eval_episodes=2",
-                                        "data.train_epoch=[100, 300, 100]",
-                                        "data.eval_epoch=[100, 300, 100]",
-                                        "data.n_trj=2",
-                                        "algo.meta_batch=4",
-                                        "algo.embedding_batch_size=32",
-                                        "algo.batch_size=16",
-                                        "algo.num_iterations=3",
-                                        "algo.num_train_steps_per_itr=4",
-                                        "algo.num_steps_per_eval=40",
-                                        "algo.num_evals=1",
-                                        "util.checkpoint_every=1"};
+// A few hundred steps of everything (tests/support/tiny_point_run.hpp): 12 tasks (9 train, test
+// tasks 2 6 10), SAC agents of 300 steps, 3 meta-training iterations of 4 steps.
+const std::vector<std::string>& kTiny = csro::test::kTinyPointRobot;
 
 using csro::test::fingerprint;
 using csro::test::Outcome;

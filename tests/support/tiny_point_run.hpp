@@ -1,6 +1,6 @@
 // The --set list of the smallest whole point-robot run the integration tests make from
-// configs/point_robot.toml: a few hundred steps of everything (a couple of seconds). The same
-// list as kTiny of tests/integration/test_point_robot_run.cpp, which can take it from here.
+// configs/point_robot.toml: a few hundred steps of everything (a couple of seconds), shared by
+// the point-robot run, sweep-grid and profile integration tests.
 #pragma once
 
 #include <string>
