@@ -223,18 +223,30 @@ Curves parse_progress_csv(std::string_view text, const std::string& file) {
   return c;
 }
 
+namespace {
+
+// fn(line's json, line number) for every non-empty line of a JSONL stream (a CRLF ending
+// tolerated); throws naming `file` when the stream cannot be read.
+template <class Fn>
+void for_each_json_line(std::istream& in, const std::string& file, Fn fn) {
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (!text.empty()) fn(parse_json(text, file, line), line);
+  }
+  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+}
+
+}  // namespace
+
 Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
   Latents out;
   // per task slot of out.tasks and protocol: run number -> z
   std::vector<std::array<std::map<std::int64_t, std::vector<double>>, kNumProtocols>> by_run;
   std::size_t dim = 0;
-  std::string text;
-  for (int line = 1; std::getline(in, text); ++line) {
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.empty()) continue;
-    const json j = parse_json(text, file, line);
+  for_each_json_line(in, file, [&](const json& j, int line) {
     const int iteration = static_cast<int>(integer(j, "iteration", "", file, line));
-    if (iteration < out.iteration) continue;  // only the last evaluation counts
+    if (iteration < out.iteration) return;  // only the last evaluation counts
     if (iteration > out.iteration) {
       out = Latents{iteration, {}};
       by_run.clear();
@@ -265,8 +277,7 @@ Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
       by_run.emplace_back();
     }
     by_run[static_cast<std::size_t>(it - out.tasks.begin())][p][run] = std::move(z);
-  }
-  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  });
   if (out.tasks.empty())
     bad(file, 0, "",
         "one JSON line per (iteration, task, protocol, run) with np_online and offline runs 0",
@@ -292,11 +303,7 @@ Latents parse_eval_jsonl(std::istream& in, const std::string& file) {
 Probe parse_latents_jsonl(std::istream& in, const std::string& file) {
   Probe out;
   std::size_t dim = 0;
-  std::string text;
-  for (int line = 1; std::getline(in, text); ++line) {
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.empty()) continue;
-    const json j = parse_json(text, file, line);
+  for_each_json_line(in, file, [&](const json& j, int line) {
     const int iteration = static_cast<int>(integer(j, "iteration", "", file, line));
     const int task = static_cast<int>(integer(j, "task", "", file, line));
     const std::string source = str(j, "source", "", file, line);
@@ -326,7 +333,7 @@ Probe parse_latents_jsonl(std::istream& in, const std::string& file) {
         bad(file, line, path, fmt::format("a latent of {} numbers, as in every draw", dim),
             fmt::format("{} numbers", draws.back().size()));
     }
-    if (iteration < out.iteration) continue;  // only the last iteration counts
+    if (iteration < out.iteration) return;  // only the last iteration counts
     if (iteration > out.iteration) out = Probe{iteration, {}};
     auto it = std::find_if(out.tasks.begin(), out.tasks.end(),
                            [&](const TaskDraws& t) { return t.task == task; });
@@ -340,8 +347,7 @@ Probe parse_latents_jsonl(std::istream& in, const std::string& file) {
       if (lit == it->labels.end()) lit = it->labels.insert(it->labels.end(), LabelDraws{label, {}});
       lit->z = std::move(draws);
     }
-  }
-  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  });
   if (out.tasks.empty())
     bad(file, 0, "", "one JSON line per (test task, source) of the final iteration",
         "no such line");
@@ -397,11 +403,7 @@ RunProfile parse_profile_json(std::string_view text, const std::string& file) {
 
 std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::string& file) {
   std::vector<TaskTrace> out;
-  std::string text;
-  for (int line = 1; std::getline(in, text); ++line) {
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.empty()) continue;
-    const json j = parse_json(text, file, line);
+  for_each_json_line(in, file, [&](const json& j, int line) {
     TaskTrace t;
     t.task = static_cast<int>(integer(j, "task", "", file, line));
     t.params = numbers(member(j, "task_params", "", file, line), "task_params", file, line);
@@ -414,8 +416,7 @@ std::vector<TaskTrace> parse_trajectories_jsonl(std::istream& in, const std::str
     t.ret = number(j, "return", "", file, line);
     t.z = numbers(member(j, "z", "", file, line), "z", file, line);
     out.push_back(std::move(t));
-  }
-  if (in.bad()) throw Error({.file = file, .message = "cannot read the file", .exit_code = 1});
+  });
   return out;
 }
 
