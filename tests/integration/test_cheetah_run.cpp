@@ -58,8 +58,9 @@ struct Ode {
 
 TEST_SUITE("integration") {
   TEST_CASE_TEMPLATE_DEFINE(
-      "cheetah quick pipeline: completes with BRAC - same bytes on 1 and 2 threads", Backend,
-      cheetah_backends) {
+      "cheetah quick pipeline: completes with BRAC - same bytes on 1 and 2 threads" *
+          doctest::test_suite("slow"),
+      Backend, cheetah_backends) {
     const std::string backend = Backend::kName;
     const fs::path a = csro::test::scratch("cheetah-a-" + backend),
                    b = csro::test::scratch("cheetah-b-" + backend);

@@ -123,7 +123,8 @@ TEST_SUITE("integration") {
     CHECK(again.output.find("np_online") != std::string::npos);
   }
 
-  TEST_CASE("point robot run: killed at any moment and resumed gives the same bytes") {
+  TEST_CASE("point robot run: killed at any moment and resumed gives the same bytes" *
+            doctest::test_suite("slow")) {
     const fs::path ref = scratch("ref");
     REQUIRE(run(command(ref, 2, {})).exit_code == 0);
     const auto expected = fingerprint(ref);
@@ -162,8 +163,13 @@ TEST_SUITE("integration") {
   }
 
   TEST_CASE("point robot run: bad inputs give one clear error and exit non-zero") {
-    const fs::path good = scratch("good");
-    REQUIRE(run(command(good, 2, {})).exit_code == 0);
+    // Made once: doctest re-enters this test case from the top for every SUBCASE (7 whole runs
+    // before, 4.5 minutes under ASan), and no subcase changes it (they change copies).
+    static const fs::path good = [] {
+      const fs::path d = scratch("good");
+      REQUIRE(run(command(d, 2, {})).exit_code == 0);
+      return d;
+    }();
 
     auto copy_run = [&](const std::string& name) {
       const fs::path d = scratch(name);
