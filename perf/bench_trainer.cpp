@@ -1,6 +1,7 @@
 // One full CSRO gradient step at the point robot's paper shapes (T = 16 tasks, N = 1024 context
 // rows, B = 256, latent 20: configs/point_robot.toml), with 1 and 2 threads: the figures
-// csro_step_point_t{1,2}_us and _gflops, and the issue's target (>= 60% of the 2-thread FMA peak).
+// csro_step_point_t{1,2}_us and _gflops, and issue 20's target (>= 70% of the 2-thread FMA peak);
+// the same at configs/point_robot_medium.toml's N = 128, B = 64 (csro_step_point_medium_*).
 //
 // FLOPs count the dense products of the step as the learner runs them (learners/csro/): encoder and
 // CLUB net over T*N rows, policy, twin Q (twice: data and new actions), V and target V over T*B
@@ -9,6 +10,7 @@
 // Element-wise work (activations, losses, Adam) is not counted: it is a few percent.
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/config/config.hpp"
@@ -98,24 +100,24 @@ std::vector<std::unique_ptr<TaskBuffer>> random_point_data(int tasks, int episod
 
 void bench_sac_update(Context& ctx);
 
-void bench_csro_step(Context& ctx) {
+namespace {
+
+// One CSRO step at T = 16 tasks and the given N and B: figures <base>_t{1,2}_us and _gflops.
+void bench_csro_step_at(Context& ctx, const std::string& base, int N, int B,
+                        const std::vector<const TaskBuffer*>& train, const char* target_text) {
   config::Config cfg = config::defaults();
   cfg.env.name = "point_robot";
   cfg.algo.name = "csro";
   cfg.algo.use_brac = false;
   cfg.algo.use_club = true;
   cfg.algo.meta_batch = 16;
-  cfg.algo.embedding_batch_size = 1024;
-  cfg.algo.batch_size = 256;
+  cfg.algo.embedding_batch_size = N;
+  cfg.algo.batch_size = B;
   cfg.algo.latent_size = 20;
-  const double flops = csro_step_flops(16, 1024, 256);
-  ctx.figures.set("csro_step_point_gflop", flops * 1e-9);
-
-  const auto data = random_point_data(30, 100);
-  std::vector<const TaskBuffer*> train;
-  for (const auto& b : data) train.push_back(b.get());
+  const double flops = csro_step_flops(16, N, B);
+  ctx.figures.set(base + "_gflop", flops * 1e-9);
   for (int threads : {1, 2}) {
-    const std::string key = "csro_step_point_t" + std::to_string(threads);
+    const std::string key = base + "_t" + std::to_string(threads);
     if (!selected(ctx.opt, key)) continue;
     std::fprintf(stderr, "  %s\n", key.c_str());
     ThreadPool pool(threads);
@@ -129,10 +131,22 @@ void bench_csro_step(Context& ctx) {
     ctx.figures.set(key + "_gflops", gflops);
     const std::size_t row =
         ctx.net_table.row({key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-",
-                           "-", threads == 2 ? ">= 60% of 2t peak" : "", ""});
+                           "-", threads == 2 ? target_text : "", ""});
     ctx.pending_pct.push_back(
         {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
   }
+}
+
+}  // namespace
+
+void bench_csro_step(Context& ctx) {
+  const auto data = random_point_data(30, 100);
+  std::vector<const TaskBuffer*> train;
+  for (const auto& b : data) train.push_back(b.get());
+  // the paper's shapes, and configs/point_robot_medium.toml's (N = 128, B = 64), whose small
+  // per-net batches (T * B = 1024 RL rows) are where barriers cost the most
+  bench_csro_step_at(ctx, "csro_step_point", 1024, 256, train, ">= 70% of 2t peak");
+  bench_csro_step_at(ctx, "csro_step_point_medium", 128, 64, train, "");
   bench_sac_update(ctx);
 }
 
@@ -175,16 +189,18 @@ void bench_sac_update(Context& ctx) {
       {key + "_gflops", kernels::active().variant, 1, &ctx.net_table, row, 3});
 }
 
-// After finish_percentages: the issue's target on the 2-thread step.
+// After finish_percentages: the 2-thread scaling of both shapes and issue 20's target on the
+// paper-shape step (>= 70% of the 2-thread FMA peak).
 void check_csro_step(Context& ctx) {
+  for (const std::string base : {"csro_step_point", "csro_step_point_medium"})
+    if (ctx.figures.has(base + "_t1_us") && ctx.figures.has(base + "_t2_us"))
+      ctx.figures.set(base + "_scaling_x",
+                      ctx.figures.get(base + "_t1_us") / ctx.figures.get(base + "_t2_us"));
   const std::string pct = "csro_step_point_t2_pct_peak";
   if (!ctx.figures.has(pct)) return;
   const double v = ctx.figures.get(pct);
-  ctx.check_table.row({">= 60% of 2t FMA peak", "csro_step_point_t2", fmt_num(v, 1) + "%",
-                       v >= 60.0 ? "yes" : "NO"});
-  if (ctx.figures.has("csro_step_point_t1_us"))
-    ctx.figures.set("csro_step_point_scaling_x", ctx.figures.get("csro_step_point_t1_us") /
-                                                     ctx.figures.get("csro_step_point_t2_us"));
+  ctx.check_table.row({">= 70% of 2t FMA peak", "csro_step_point_t2", fmt_num(v, 1) + "%",
+                       v >= 70.0 ? "yes" : "NO"});
 }
 
 }  // namespace csro::perf

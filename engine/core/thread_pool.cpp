@@ -30,6 +30,11 @@ ThreadPool::ThreadPool(int threads) {
   for (int i = 0; i < threads - 1; ++i) workers_.emplace_back([this] { worker_loop(); });
 }
 
+ThreadPool& ThreadPool::serial() noexcept {
+  static ThreadPool pool(1);
+  return pool;
+}
+
 ThreadPool::~ThreadPool() {
   stop_.store(true);
   epoch_.fetch_add(1);

@@ -63,6 +63,31 @@ class ThreadPool {
     run(n, grain, RangeFn(fn));
   }
 
+  // Independent tasks, each a callable void(ThreadPool& inner), every one run whole on one thread
+  // when the pool has no more threads than tasks: one barrier for them all, where each of their
+  // parallel_fors would be one (a B = 256 critic step has 10-30 us of work per barrier). A task's
+  // parallel_fors run inline on `inner`, over the same fixed partition, so the bytes are those of
+  // any thread count. With more threads than tasks they run one after another on this pool, each
+  // spread over every thread. Tasks must write disjoint memory and must not use this pool.
+  template <class... F>
+  void fork(F&&... tasks) {
+    constexpr std::size_t n = sizeof...(F);
+    if (threads() == 1 || static_cast<std::size_t>(threads()) > n) {
+      (static_cast<void>(tasks(*this)), ...);
+      return;
+    }
+    auto task = [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        std::size_t k = 0;
+        ((k++ == i ? static_cast<void>(tasks(serial())) : void()), ...);
+      }
+    };
+    run(n, 1, RangeFn(task));
+  }
+  // A shared ThreadPool(1) for tasks: its inline path reads no mutable state, so any number of
+  // threads may use it at once.
+  static ThreadPool& serial() noexcept;
+
  private:
   void run(std::size_t n, std::size_t grain, RangeFn fn);
   void work_chunks(bool worker);  // worker: adopt the job's profile before its first chunk

@@ -69,7 +69,7 @@ class ActorCritic {
       st.dual_critic_loss = c.loss;
       st.divergence = c.divergence;
     }
-    sac.q_targets(pool, rows, batch);
+    sac.q_targets(rows, batch);
   }
 
   // Steps 11-14: V and its target, the policy (with BRAC's divergence term), alpha, and the

@@ -75,8 +75,9 @@ class Brac {
       sac.sample_actions(pool, extra_x_, rows, extra_policy_tape_, extra_pi_, noise);
       critic_step(pool, extra_x_.saz, extra_x_.sanz, rows, noise);
     }
-    const float* cd = c_.forward(pool, x.saz, rows, c_data_tape_);
-    const float* cp = c_.forward(pool, x.sanz, rows, c_policy_tape_);
+    const float *cd = nullptr, *cp = nullptr;  // one net, two tapes: forwards only read the net
+    pool.fork([&](ThreadPool& p) { cd = c_.forward(p, x.saz, rows, c_data_tape_); },
+              [&](ThreadPool& p) { cp = c_.forward(p, x.sanz, rows, c_policy_tape_); });
     st.divergence = losses::kl_dual_divergence(rows, cd, cp, b_.div, b_.grad_div);
     return st;
   }

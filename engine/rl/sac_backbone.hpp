@@ -120,18 +120,23 @@ class SacBackbone {
     sample_actions(pool, x_, rows, policy_tape_, pi_, noise);
   }
 
-  // step 4: Q1, Q2 on the data actions and V on (s, z), each with its tape for the backward
+  // step 4: Q1, Q2 on the data actions and V on (s, z), each with its tape for the backward; and
+  // step 7's V_target(s', z) (no step before q_targets() changes V_target or the inputs). Four
+  // independent nets: on 2 threads each runs whole on one thread (ThreadPool::fork).
   void critics_forward(ThreadPool& pool, int rows) noexcept {
-    q1_data_ = q1_.forward(pool, x_.saz, rows, q1_tape_);
-    q2_data_ = q2_.forward(pool, x_.saz, rows, q2_tape_);
-    v_data_ = v_.forward(pool, x_.sz, rows, v_tape_);
+    pool.fork([&](ThreadPool& p) { q1_data_ = q1_.forward(p, x_.saz, rows, q1_tape_); },
+              [&](ThreadPool& p) { q2_data_ = q2_.forward(p, x_.saz, rows, q2_tape_); },
+              [&](ThreadPool& p) { v_data_ = v_.forward(p, x_.sz, rows, v_tape_); },
+              [&](ThreadPool& p) {
+                v_target_data_ = v_target_.forward(p, x_.next_z, rows, v_target_tape_);
+              });
   }
 
   // step 7: y = reward_scale r + (1 - done) discount V_target(s', z), no gradient
-  void q_targets(ThreadPool& pool, int rows, const RlBatch& batch) noexcept {
-    const float* vt = v_target_.forward(pool, x_.next_z, rows, v_target_tape_);
-    losses::q_target(rows, batch.rew, batch.done, vt, static_cast<float>(cfg_.reward_scale),
-                     static_cast<float>(cfg_.discount), g_.y);
+  void q_targets(int rows, const RlBatch& batch) noexcept {
+    losses::q_target(rows, batch.rew, batch.done, v_target_data_,
+                     static_cast<float>(cfg_.reward_scale), static_cast<float>(cfg_.discount),
+                     g_.y);
   }
 
   // step 10: one Adam step on each Q net on (Q - y)^2. With input_gradients, the Q nets' input
@@ -139,12 +144,15 @@ class SacBackbone {
   // encoder through z.
   float update_q(ThreadPool& pool, int rows, bool input_gradients) noexcept {
     const float loss = losses::twin_q(rows, q1_data_, q2_data_, g_.y, g_.q1, g_.q2);
-    q1_.zero_grad();
-    q2_.zero_grad();
-    q1_.backward(pool, q1_tape_, g_.q1, input_gradients ? g_.x1 : nullptr);
-    q2_.backward(pool, q2_tape_, g_.q2, input_gradients ? g_.x2 : nullptr);
-    q1_.adam_step(pool);
-    q2_.adam_step(pool);
+    auto step = [](QNet& q, auto& tape, const float* dy, float* dx) {
+      return [&q, &tape, dy, dx](ThreadPool& p) {
+        q.zero_grad();
+        q.backward(p, tape, dy, dx);
+        q.adam_step(p);
+      };
+    };
+    pool.fork(step(q1_, q1_tape_, g_.q1, input_gradients ? g_.x1 : nullptr),
+              step(q2_, q2_tape_, g_.q2, input_gradients ? g_.x2 : nullptr));
     return loss;
   }
   // After update_q(.., true): dL_Q/dz_t[d], the Q nets' input gradients in z's columns summed
@@ -162,8 +170,8 @@ class SacBackbone {
   // steps 11-12: min Q on the new actions with the updated critics, the V step towards
   // min Q - log pi, and the Polyak target. Returns the V loss.
   float update_v(ThreadPool& pool, int rows) noexcept {
-    q1_new_ = q1_.forward(pool, x_.sanz, rows, q1_new_tape_);
-    q2_new_ = q2_.forward(pool, x_.sanz, rows, q2_new_tape_);
+    pool.fork([&](ThreadPool& p) { q1_new_ = q1_.forward(p, x_.sanz, rows, q1_new_tape_); },
+              [&](ThreadPool& p) { q2_new_ = q2_.forward(p, x_.sanz, rows, q2_new_tape_); });
     const float loss =
         losses::value(rows, v_data_, q1_new_, q2_new_, pi_.log_pi, cfg_.max_entropy, g_.v);
     v_.zero_grad();
@@ -181,8 +189,8 @@ class SacBackbone {
                                       static_cast<float>(cfg_.policy_std_reg_weight), g_.log_pi,
                                       g_.q1, g_.q2, g_.reg_mean, g_.reg_log_std);
     // the regulariser gradients were written into reg_*; the tanh-Gaussian backward writes the rest
-    q1_.backward_input(pool, q1_new_tape_, g_.q1, g_.x1);
-    q2_.backward_input(pool, q2_new_tape_, g_.q2, g_.x2);
+    pool.fork([&](ThreadPool& p) { q1_.backward_input(p, q1_new_tape_, g_.q1, g_.x1); },
+              [&](ThreadPool& p) { q2_.backward_input(p, q2_new_tape_, g_.q2, g_.x2); });
     for (int k = 0; k < rows; ++k)
       for (int i = 0; i < A; ++i) {
         const std::ptrdiff_t col = static_cast<std::ptrdiff_t>(k) * (S + A + L) + S + i;
@@ -330,7 +338,8 @@ class SacBackbone {
   PolicySample pi_;
   Grads g_;
   // this step's forward outputs (they live in the tapes)
-  const float *q1_data_ = nullptr, *q2_data_ = nullptr, *v_data_ = nullptr;
+  const float *q1_data_ = nullptr, *q2_data_ = nullptr, *v_data_ = nullptr,
+              *v_target_data_ = nullptr;
   const float *q1_new_ = nullptr, *q2_new_ = nullptr;
 };
 

@@ -1,5 +1,6 @@
 #include <atomic>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -75,5 +76,57 @@ TEST_SUITE("unit") {
     }
     CHECK(count.delta() == 0);
     CHECK(out[4095] == 1001.0f);
+  }
+
+  TEST_CASE(
+      "thread pool: fork runs each task once, whole on one thread when there are no more "
+      "threads than tasks, with the bits of any thread count and no allocation") {
+    std::vector<float> x(200003), y(100019);
+    csro::Rng rng(7, "pool-fork-test", 0);
+    for (auto& v : x) v = rng.normal() * 1e3f;
+    for (auto& v : y) v = rng.normal() * 1e3f;
+    std::vector<float> px, py;
+    float sums[3][2];
+    for (int threads = 1; threads <= 3; ++threads) {
+      CAPTURE(threads);
+      csro::ThreadPool pool(threads);
+      int inner_threads[2] = {0, 0};
+      bool one_thread[2] = {true, true};
+      auto task = [&](int i, const std::vector<float>& v, std::vector<float>& partials) {
+        return [&, i](csro::ThreadPool& inner) {
+          inner_threads[i] = inner.threads();
+          const std::thread::id me = std::this_thread::get_id();
+          inner.parallel_for(v.size(), 4096, [&](std::size_t, std::size_t) {
+            if (std::this_thread::get_id() != me) one_thread[i] = false;
+          });
+          sums[threads - 1][i] = chunked_sum(inner, v, 1000, partials);
+        };
+      };
+      pool.fork(task(0, x, px), task(1, y, py));
+      // 1 or 2 threads: each task whole on one thread; 3 threads: each over the whole pool
+      const int expected_inner = threads == 3 ? 3 : 1;
+      for (int i = 0; i < 2; ++i) {
+        CHECK(inner_threads[i] == expected_inner);
+        if (threads <= 2) CHECK(one_thread[i]);
+      }
+    }
+    for (int t = 1; t < 3; ++t)
+      for (int i = 0; i < 2; ++i) CHECK(std::memcmp(&sums[t][i], &sums[0][i], sizeof(float)) == 0);
+
+    csro::ThreadPool pool(2);
+    std::vector<float> a(4096), b(4096);
+    auto fill = [](std::vector<float>& v) {
+      return [&v](csro::ThreadPool& inner) {
+        inner.parallel_for(v.size(), 256, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t i = lo; i < hi; ++i) v[i] += 1.0f;
+        });
+      };
+    };
+    pool.fork(fill(a), fill(b));
+    csro::test::AllocationCount count;
+    for (int rep = 0; rep < 1000; ++rep) pool.fork(fill(a), fill(b));
+    CHECK(count.delta() == 0);
+    CHECK(a[4095] == 1001.0f);
+    CHECK(b[0] == 1001.0f);
   }
 }
