@@ -16,14 +16,14 @@
 //   q.forward(pool, x_pi, rows, on_pi);                 // Q(s, a~)
 //   q.zero_grad();
 //   q.backward(pool, on_data, dq, nullptr);             // accumulates dL/dW
-//   q.adam_step(pool);
+//   q.adam_step(pool);                                  // (or both: q.backward_step(...))
 //   q.backward_input(pool, on_pi, dq_pi, dx_pi);        // dQ/dx only, gradients untouched
 //
 // A policy with two 6-wide heads (mean, log-std) is one Mlp<Act::identity, 40, 256, 256, 256, 12>
 // initialised with init(rng, 1e-3f): output columns 0..5 are the mean head, 6..11 the log-std head
 // (both U(-1e-3, 1e-3), spec 2); the caller splits the rows.
 //
-// Hot paths (forward, backward, backward_input, zero_grad, adam_step, polyak_update,
+// Hot paths (forward, backward, backward_step, backward_input, zero_grad, adam_step, polyak_update,
 // copy_params_from) are noexcept and allocate nothing. The ThreadPool is passed per call and must
 // not be the pool of a parallel_for that is running the call (parallel_for is not reentrant).
 #pragma once
@@ -127,6 +127,11 @@ class Mlp {
   template <int MaxRows>
   void backward(ThreadPool& pool, Tape<MaxRows>& tape, const float* dy, float* dx) noexcept {
     core_.backward(pool, tape.core(), dy, dx);
+  }
+  // backward() then adam_step() in one pass (MlpCore::backward_step): the same bytes.
+  template <int MaxRows>
+  void backward_step(ThreadPool& pool, Tape<MaxRows>& tape, const float* dy, float* dx) noexcept {
+    core_.backward_step(pool, tape.core(), dy, dx);
   }
   // dx only; gradients are left as they are.
   template <int MaxRows>

@@ -165,12 +165,19 @@ void MlpCore::forward(ThreadPool& pool, const float* x, int rows, TapeCore& tape
 }
 
 void MlpCore::backward(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept {
-  backward_impl(pool, tape, dy, dx, true);
+  backward_impl(pool, tape, dy, dx, true, nullptr);
 }
 
 void MlpCore::backward_input(ThreadPool& pool, TapeCore& tape, const float* dy,
                              float* dx) noexcept {
-  backward_impl(pool, tape, dy, dx, false);
+  backward_impl(pool, tape, dy, dx, false, nullptr);
+}
+
+void MlpCore::backward_step(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept {
+  ++step_;
+  const kernels::AdamArgs args = adam_args(adam_, step_);
+  backward_impl(pool, tape, dy, dx, true, &args);
+  mark_params_changed();
 }
 
 void MlpCore::input_gradient_backward(const TapeCore& tape, const float* v, float* rho_a,
@@ -226,7 +233,7 @@ void MlpCore::input_gradient_backward(const TapeCore& tape, const float* v, floa
 }
 
 void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx,
-                            bool weights) noexcept {
+                            bool weights, const kernels::AdamArgs* adam) noexcept {
   CSRO_ASSERT(tape.owner == this);
   CSRO_ASSERT(tape.mode == TapeMode::train);
   const int rows = tape.rows;
@@ -269,7 +276,10 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
 
   // weights pass, one task per tile of one layer's dW (rows i0:i1, columns j0:j1):
   //   dW[i0:i1, j0:j1] += X[:, i0:i1]^T G[:, j0:j1]; the tiles with i0 = 0 also do
-  //   db[j0:j1] += colsum(G[:, j0:j1])
+  //   db[j0:j1] += colsum(G[:, j0:j1]). With `adam`, each tile then takes the Adam step of its
+  //   own parameters, whose gradients are complete: no pass of its own over the four blocks, no
+  //   barrier of its own, and the gradients still in cache (Adam is elementwise, so the bytes are
+  //   adam_step()'s; the padding floats it skips stay zero either way).
   auto weight_tiles = [&](std::size_t t0, std::size_t t1) {
     for (std::size_t t = t0; t < t1; ++t) {
       int l = 0;
@@ -298,6 +308,15 @@ void MlpCore::backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, f
         profile::timed(Counter::act_bias_backward, [&] {
           k.colsum(rows, j1 - j0, tape.g[l] + j0, L.shape.out, grads_ + L.b + j0, true);
         });
+      if (adam) {
+        const profile::Scope timed(Counter::adam);
+        auto step = [&](std::size_t at) {
+          k.adam(static_cast<std::size_t>(j1 - j0), params_ + at, grads_ + at, m_ + at, v_ + at,
+                 *adam);
+        };
+        for (int i = i0; i < i1; ++i) step(L.w + static_cast<std::size_t>(i) * L.shape.out + j0);
+        if (i0 == 0) step(L.b + j0);
+      }
     }
   };
   pool.parallel_for(static_cast<std::size_t>(tile_start_[count_]), 1, weight_tiles);

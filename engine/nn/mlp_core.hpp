@@ -140,6 +140,10 @@ class MlpCore {
   // gradients into grads() (so several losses can accumulate) and, if dx is non-null, writes
   // d/dx (rows x in_0). Uses the tape's gradient buffers; dy may alias none of the tape.
   void backward(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept;
+  // backward(), then adam_step(), in one pass: each weight-gradient tile takes the Adam step of
+  // its own parameters as soon as its gradient is complete (gradients accumulated by earlier
+  // backwards count too). The same bytes as the two calls, one parallel region fewer.
+  void backward_step(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept;
   // The same without touching the gradients: only dx (e.g. dQ/da for the policy loss).
   void backward_input(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx) noexcept;
 
@@ -209,8 +213,8 @@ class MlpCore {
     bool wt_fresh = false;
   };
 
-  void backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx,
-                     bool weights) noexcept;
+  void backward_impl(ThreadPool& pool, TapeCore& tape, const float* dy, float* dx, bool weights,
+                     const kernels::AdamArgs* adam) noexcept;
   void refresh_wt(int l) noexcept;
   std::string layer_key(int l) const;
   std::size_t unpadded_floats() const noexcept;

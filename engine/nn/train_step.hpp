@@ -51,8 +51,7 @@ class MseTrainStep {
     net.zero_grad();
     const float* y = net.forward(pool, x, rows, tape_);
     const float loss = mse_loss_grad(static_cast<std::size_t>(rows) * Net::kOut, y, target, dy_);
-    net.backward(pool, tape_, dy_, nullptr);
-    net.adam_step(pool);
+    net.backward_step(pool, tape_, dy_, nullptr);
     return loss;
   }
 

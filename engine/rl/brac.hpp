@@ -163,15 +163,18 @@ class Brac {
     float loss = losses::dual_critic(rows, c, c + rows, c + 2 * rows, true_gp ? 0.0f : kGpWeight,
                                      b_.grad_c, b_.grad_c + rows, b_.grad_c + 2 * rows);
     c_.zero_grad();
-    c_.backward(pool, c_tape_, b_.grad_c, nullptr);
-    if (true_gp) {
-      // ||dc/da|| at the interpolated actions: dc/dx from a backward with dy = 1, then the
-      // penalty's weight gradient through it (MlpCore::input_gradient_backward)
-      c_.forward(pool, interp, rows, c_gp_tape_);
-      c_.backward_input(pool, c_gp_tape_, b_.ones, b_.grad_x);
-      loss += losses::input_gradient_penalty(rows, W, S, A, b_.grad_x, kGpWeight, b_.gp_v);
-      c_.core().input_gradient_backward(c_gp_tape_.core(), b_.gp_v, b_.gp_rho_a, b_.gp_rho_b);
+    if (!true_gp) {
+      c_.backward_step(pool, c_tape_, b_.grad_c, nullptr);
+      return loss;
     }
+    // ||dc/da|| at the interpolated actions: dc/dx from a backward with dy = 1, then the
+    // penalty's weight gradient through it (MlpCore::input_gradient_backward). Its forward must
+    // see the parameters before the step, so backward and Adam stay apart here.
+    c_.backward(pool, c_tape_, b_.grad_c, nullptr);
+    c_.forward(pool, interp, rows, c_gp_tape_);
+    c_.backward_input(pool, c_gp_tape_, b_.ones, b_.grad_x);
+    loss += losses::input_gradient_penalty(rows, W, S, A, b_.grad_x, kGpWeight, b_.gp_v);
+    c_.core().input_gradient_backward(c_gp_tape_.core(), b_.gp_v, b_.gp_rho_a, b_.gp_rho_b);
     c_.adam_step(pool);
     return loss;
   }

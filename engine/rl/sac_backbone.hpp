@@ -147,8 +147,7 @@ class SacBackbone {
     auto step = [](QNet& q, auto& tape, const float* dy, float* dx) {
       return [&q, &tape, dy, dx](ThreadPool& p) {
         q.zero_grad();
-        q.backward(p, tape, dy, dx);
-        q.adam_step(p);
+        q.backward_step(p, tape, dy, dx);
       };
     };
     pool.fork(step(q1_, q1_tape_, g_.q1, input_gradients ? g_.x1 : nullptr),
@@ -175,8 +174,7 @@ class SacBackbone {
     const float loss =
         losses::value(rows, v_data_, q1_new_, q2_new_, pi_.log_pi, cfg_.max_entropy, g_.v);
     v_.zero_grad();
-    v_.backward(pool, v_tape_, g_.v, nullptr);
-    v_.adam_step(pool);
+    v_.backward_step(pool, v_tape_, g_.v, nullptr);
     v_target_.polyak_update(pool, v_, cfg_.soft_target_tau);
     return loss;
   }
@@ -217,8 +215,7 @@ class SacBackbone {
     std::fill(g_.reg_mean, g_.reg_mean + static_cast<std::ptrdiff_t>(rows) * A, 0.0f);
     std::fill(g_.reg_log_std, g_.reg_log_std + static_cast<std::ptrdiff_t>(rows) * A, 0.0f);
     policy_.zero_grad();
-    policy_.backward(pool, policy_tape_, g_.policy_out, nullptr);
-    policy_.adam_step(pool);
+    policy_.backward_step(pool, policy_tape_, g_.policy_out, nullptr);
   }
 
   // The step's means of Q1(s, a_b), V(s, z), log pi, the policy mean and log-std.

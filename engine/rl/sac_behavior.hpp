@@ -216,11 +216,9 @@ class SacAgent {
     const float l2 = nn::mse_loss_grad(b, c2, s_.target, s_.dq2);
     st.critic_loss = l1 + l2;
     s_.q1.zero_grad();
-    s_.q1.core().backward(pool_, s_.q1_tape, s_.dq1, nullptr);
-    s_.q1.adam_step(pool_);
+    s_.q1.core().backward_step(pool_, s_.q1_tape, s_.dq1, nullptr);
     s_.q2.zero_grad();
-    s_.q2.core().backward(pool_, s_.q2_tape, s_.dq2, nullptr);
-    s_.q2.adam_step(pool_);
+    s_.q2.core().backward_step(pool_, s_.q2_tape, s_.dq2, nullptr);
 
     // ---- actor and temperature ----
     if (step % actor_every_ == 0) {
@@ -264,8 +262,7 @@ class SacAgent {
           s_.d_out[r * 2 * A + A + d] = s_.grad_ls[i] * (ls_half_ * (1.0f - t * t));
         }
       s_.actor.zero_grad();
-      s_.actor.core().backward(pool_, s_.actor_tape, s_.d_out, nullptr);
-      s_.actor.adam_step(pool_);
+      s_.actor.core().backward_step(pool_, s_.actor_tape, s_.d_out, nullptr);
 
       // alpha loss = mean(alpha (-logp - target_entropy)); d/dlog_alpha = alpha * mean(...)
       double c_sum = 0.0;

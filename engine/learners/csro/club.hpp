@@ -37,8 +37,7 @@ class Club {
     net_.zero_grad();
     const float loss =
         losses::variational_fit(rows, L, e, head, weight, mu_, var_, scratch_, grad_head_);
-    net_.backward(pool, tape_, grad_head_, nullptr);
-    net_.adam_step(pool);
+    net_.backward_step(pool, tape_, grad_head_, nullptr);
     return loss;
   }
 

@@ -134,4 +134,40 @@ TEST_SUITE("unit") {
     const auto pa = std::as_const(a).core().params(), pb = std::as_const(b).core().params();
     CHECK(std::memcmp(pa.data(), pb.data(), pa.size_bytes()) == 0);
   }
+
+  TEST_CASE("mlp: backward_step gives the bytes of backward then adam_step") {
+    // two backwards per step, so the fused step also meets gradients accumulated before it
+    for (int threads : {1, 2}) {
+      CAPTURE(threads);
+      Arena arena("fused", 2 * Net::kArenaBytes + 2 * Net::Tape<kRows>::arena_bytes());
+      ThreadPool pool(threads);
+      Net a(arena, "a"), b(arena, "b");
+      Net::Tape<kRows> ta(arena, "a.tape"), tb(arena, "b.tape");
+      Rng rng(9, "fused", 0);
+      a.init(rng, 0.3f);
+      b.copy_params_from(a);
+      const auto p0 = std::as_const(a).core().params();
+      const std::vector<float> initial(p0.begin(), p0.end());
+      const auto x = uniform_vector(rng, kRows * Net::kIn),
+                 dy = uniform_vector(rng, kRows * Net::kOut);
+      for (int i = 0; i < 5; ++i) {
+        a.zero_grad();
+        a.forward(pool, x.data(), kRows, ta);
+        a.backward(pool, ta, dy.data(), nullptr);
+        a.backward(pool, ta, dy.data(), nullptr);
+        a.adam_step(pool);
+        b.zero_grad();
+        b.forward(pool, x.data(), kRows, tb);
+        b.backward(pool, tb, dy.data(), nullptr);
+        b.backward_step(pool, tb, dy.data(), nullptr);
+      }
+      const auto& ca = std::as_const(a).core();
+      const auto& cb = std::as_const(b).core();
+      CHECK(cb.adam_steps() == 5);
+      CHECK(std::memcmp(ca.params().data(), cb.params().data(), ca.params().size_bytes()) == 0);
+      CHECK(std::memcmp(ca.adam_m().data(), cb.adam_m().data(), ca.adam_m().size_bytes()) == 0);
+      CHECK(std::memcmp(ca.adam_v().data(), cb.adam_v().data(), ca.adam_v().size_bytes()) == 0);
+      CHECK_FALSE(same_bytes({cb.params().begin(), cb.params().end()}, initial));  // they moved
+    }
+  }
 }
