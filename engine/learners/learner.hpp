@@ -14,8 +14,10 @@
 //   prior_z, infer_z, act            the agent at meta-test time (eval/protocols.hpp)
 //   arena()                          its budget, for the arena-budget test
 // and, for a learner trained in stages before its steps (CORRO), kStages (their names) with
-//   stage_updates(s, train), begin_stage(s), stage_step(s, pool, train) -> loss,
-//   end_stage(s, final loss)         run by the pipeline, checkpointed after each stage
+//   stage_updates(s, train), begin_stage(s), stage_step(s, pool, train) -> StageRow (an update's
+//   numbers in the order of kStageColumns, loss first, NaN where the stage has none),
+//   stage_probe(pool, train) -> ProbeRow (kProbeColumns, measured between updates),
+//   end_stage(s, final row)          run by the pipeline, checkpointed after each stage
 #pragma once
 
 #include <algorithm>

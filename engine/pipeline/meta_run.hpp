@@ -13,9 +13,12 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -56,6 +59,8 @@ std::string progress_header() {
 template <class L>
 concept StagedLearner = requires {
   L::kStages.size();
+  L::kStageColumns.size();
+  L::kProbeColumns.size();
 };
 
 // E: the env trained on; R: the learner's registration (learners/registry.hpp).
@@ -145,13 +150,32 @@ class MetaRun {
 
   // The learner's stages before its steps (CORRO's CVAE and InfoNCE), from the first one not yet
   // done; a checkpoint after each, so a killed run restarts the stage it was in. stages.csv logs
-  // each stage's loss, averaged over windows of about 1% of its updates.
+  // each stage's update columns averaged over windows of about 1% of its updates (empty where a
+  // stage has none), and the learner's probe before the first update, after every 10th window and
+  // after the last (empty on the other rows: a probe costs about one update of the stage).
   void train_stages(const fs::path& ckpt, std::span<const TaskBuffer* const> train,
                     bool show_progress, const std::string& progress, const std::string& jsonl,
                     const EvalSummary& last) {
     static_assert(Learner::kStages.size() <= profile::kLearnerStages,
                   "profile.hpp has a counter for at most kLearnerStages stages");
-    if (stage_log_.empty()) stage_log_ = "stage,update,loss\n";
+    constexpr std::size_t kCols = Learner::kStageColumns.size();
+    if (stage_log_.empty()) {
+      stage_log_ = "stage,update";
+      for (std::string_view c : Learner::kStageColumns) stage_log_ += fmt::format(",{}", c);
+      for (std::string_view c : Learner::kProbeColumns) stage_log_ += fmt::format(",{}", c);
+      stage_log_ += "\n";
+    }
+    auto cell = [](float v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); };
+    auto log_row = [&](std::string_view name, std::int64_t update,
+                       const typename Learner::StageRow& row, bool probe) {
+      stage_log_ += fmt::format("{},{}", name, update);
+      for (float v : row) stage_log_ += "," + cell(v);
+      if (probe)
+        for (float v : learner_->stage_probe(pool_, train)) stage_log_ += "," + cell(v);
+      else
+        stage_log_ += std::string(Learner::kProbeColumns.size(), ',');
+      stage_log_ += "\n";
+    };
     std::string timing = "stage,seconds\n";
     const int first_stage = stages_done_;
     for (int s = stages_done_; s < static_cast<int>(Learner::kStages.size()); ++s) {
@@ -164,20 +188,25 @@ class MetaRun {
       {
         const profile::Scope staged(profile::learner_stage(s));
         learner_->begin_stage(s);
-        double sum = 0.0;
-        float final_loss = 0.0f;
+        typename Learner::StageRow none;
+        none.fill(std::numeric_limits<float>::quiet_NaN());
+        log_row(name, 0, none, true);
+        std::array<double, kCols> sum{};
+        typename Learner::StageRow final_row = none;
         for (std::int64_t u = 0; u < updates; ++u) {
-          sum += learner_->stage_step(s, pool_, train);
+          const typename Learner::StageRow row = learner_->stage_step(s, pool_, train);
+          for (std::size_t c = 0; c < kCols; ++c) sum[c] += row[c];
           if ((u + 1) % window == 0 || u + 1 == updates) {
             const std::int64_t n = (u + 1) % window == 0 ? window : (u + 1) % window;
-            final_loss = static_cast<float>(sum / static_cast<double>(n));
-            stage_log_ += fmt::format("{},{},{}\n", name, u + 1, final_loss);
-            sum = 0.0;
-            bar.update(static_cast<std::uint64_t>(u + 1), fmt::format("loss {:.3g}", final_loss));
+            for (std::size_t c = 0; c < kCols; ++c)
+              final_row[c] = static_cast<float>(sum[c] / static_cast<double>(n));
+            log_row(name, u + 1, final_row, (u + 1) % (10 * window) == 0 || u + 1 == updates);
+            sum = {};
+            bar.update(static_cast<std::uint64_t>(u + 1), fmt::format("loss {:.3g}", final_row[0]));
           }
         }
         bar.finish();
-        learner_->end_stage(s, final_loss);
+        learner_->end_stage(s, final_row);
       }
       write_file_atomic(dir_ / "stages.csv", stage_log_);
       stages_done_ = s + 1;

@@ -12,7 +12,11 @@
 // 2-layer encoder with one compiled width for every env (the largest of CORRO's configs, 4.6);
 // the context is N = embedding_batch_size i.i.d. rows, as for CSRO, always [s, a, r, s'] (the
 // negatives differ in s'); the stage-1 pool is the training tasks only (the release's quirk of
-// training on the test tasks too is not reproduced, 4.2); the prior z (no context) is 0.
+// training on the test tasks too is not reproduced, 4.2); the prior z (no context) is 0. The
+// CVAE's batches are drawn with replacement, where the release's DataLoader shuffles each epoch
+// (the same number of updates). Otherwise stages 1-2 are the release's (PKU-RL/CORRO c270fe8,
+// train_generative_model.py, train_contrastive.py): prior u ~ N(0, I), M negatives on the
+// query's (s, a), no input normalisation, tau = 0.1, F.normalize, one encoder for all rows.
 //
 // The pipeline runs the stages before the first step (pipeline/meta_run.hpp), checkpointing after
 // each, so a killed run resumes at the start of the stage it was in with the same bytes: each
@@ -23,6 +27,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -36,6 +41,7 @@
 #include "engine/learners/actor_critic.hpp"
 #include "engine/learners/context_encoder.hpp"
 #include "engine/learners/corro/corro_losses.hpp"
+#include "engine/learners/corro/corro_probe.hpp"
 #include "engine/learners/corro/cvae.hpp"
 #include "engine/learners/corro/transition_encoder.hpp"
 #include "engine/learners/csro/club.hpp"
@@ -49,6 +55,7 @@ namespace csro::learners {
 struct CorroWidths {
   static constexpr int kEncoderHidden = 128, kCvaeHidden = 128, kCvaeLatent = 64;
   static constexpr int kMaxCvaeBatch = 1024, kMaxNceBatch = 128, kMaxNegatives = 32;
+  static constexpr int kProbeBatch = 64;  // queries per probe of stages.csv
 };
 
 template <class D_>
@@ -61,10 +68,13 @@ class CorroLearner {
   using W = CorroWidths;
   static constexpr int S = D::S, A = D::A, L = D::L, C = D::C;
   static_assert(C == 2 * S + A + 1);
-  static constexpr std::array<std::string_view, 11> kColumns = {"QF Loss",
+  static constexpr std::array<std::string_view, 14> kColumns = {"QF Loss",
                                                                 "VF Loss",
                                                                 "Policy Loss",
                                                                 "CVAE Loss",
+                                                                "CVAE KL",
+                                                                "CVAE Next Obs MSE",
+                                                                "CVAE Reward MSE",
                                                                 "NCE Loss",
                                                                 "Q Predictions Mean",
                                                                 "V Predictions Mean",
@@ -73,14 +83,26 @@ class CorroLearner {
                                                                 "Policy log std Mean",
                                                                 "Z abs Mean"};
   static constexpr std::array<std::string_view, 2> kStages = {"cvae", "infonce"};
+  // stages.csv: an update's numbers (averaged over a window; NaN where the stage has none: the
+  // CVAE's terms in stage 2), then a probe's (stage_probe, on the rows meta_run.hpp says): the
+  // negatives' distance from their query and spread over u, the CVAE posterior's active dims,
+  // and the mean cosine of a query's embedding with its key's, its negatives' and the next query's
+  static constexpr std::array<std::string_view, 4> kStageColumns = {"loss", "kl", "mse_next_obs",
+                                                                    "mse_reward"};
+  static constexpr std::array<std::string_view, 8> kProbeColumns = {
+      "neg_reward_gap", "neg_next_obs_gap", "u_reward_sd",        "u_next_obs_sd",
+      "active_dims",    "cos_query_key",    "cos_query_negative", "cos_query_query"};
+  using StageRow = std::array<float, kStageColumns.size()>;
+  using ProbeRow = std::array<float, kProbeColumns.size()>;
 
   struct Stats {
     RlkitStats rl;
-    float cvae_loss = 0, nce_loss = 0;
+    StageRow cvae{};  // stage 1's final window: L_CVAE, KL, MSE s', MSE r
+    float nce_loss = 0;
     std::array<float, kColumns.size()> values() const noexcept {
-      return {rl.qf_loss,     rl.vf_loss,        rl.policy_loss, cvae_loss,
-              nce_loss,       rl.q_mean,         rl.v_mean,      rl.log_pi_mean,
-              rl.policy_mean, rl.policy_log_std, rl.z_mean_abs};
+      return {rl.qf_loss,     rl.vf_loss,     rl.policy_loss,    cvae[0],      cvae[1],
+              cvae[2],        cvae[3],        nce_loss,          rl.q_mean,    rl.v_mean,
+              rl.log_pi_mean, rl.policy_mean, rl.policy_log_std, rl.z_mean_abs};
     }
   };
 
@@ -122,7 +144,8 @@ class CorroLearner {
         arena_("learner.corro", arena_bytes(cfg)),
         p_(arena_, cfg, seed),
         noise_(seed, "train.policy_noise", 0),
-        stage_rng_(seed, "corro.stage", 0) {
+        stage_rng_(seed, "corro.stage", 0),
+        probe_rng_(seed, "corro.probe", 0) {
     Rng init(seed, "train.init", 0);  // in the order of learner.hpp, then CORRO's own nets
     MeanEncoder<D>::Net::skip_init(init);
     Club<D>::Net::skip_init(init);
@@ -150,13 +173,52 @@ class CorroLearner {
   }
   void begin_stage(int stage) {
     stage_rng_ = Rng(seed_, stage == 0 ? "corro.cvae" : "corro.infonce", 0);
+    probe_rng_ = Rng(seed_, "corro.probe", static_cast<std::uint64_t>(stage));
   }
-  // One update of the stage; returns its loss.
-  float stage_step(int stage, ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
-    return stage == 0 ? cvae_step(pool, train) : nce_step(pool, train);
+  // One update of the stage; returns its loss (and stage 1's terms).
+  StageRow stage_step(int stage, ThreadPool& pool,
+                      std::span<const TaskBuffer* const> train) noexcept {
+    if (stage == 0) {
+      const CvaeLosses c = cvae_step(pool, train);
+      return {c.loss, c.kl, c.mse_next_obs, c.mse_reward};
+    }
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    return {nce_step(pool, train), nan, nan, nan};
   }
-  // the stage's final loss (the mean of its last updates), for the progress columns
-  void end_stage(int stage, float loss) noexcept { (stage == 0 ? cvae_loss_ : nce_loss_) = loss; }
+  // the stage's final window (the mean of its last updates), for the progress columns
+  void end_stage(int stage, const StageRow& last) noexcept {
+    if (stage == 0)
+      cvae_last_ = last;
+    else
+      nce_loss_ = last[0];
+  }
+
+  // The probe between two updates of either stage, on fresh draws of its own stream (the
+  // training's draws and bytes are those of a run without it): kProbeBatch (query, key) pairs
+  // and nce_negatives negatives per query as stage 2 makes them, the CVAE posterior of the
+  // queries and the transition encoder's embeddings of all of them.
+  ProbeRow stage_probe(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
+    const int m = corro_.nce_negatives;
+    const int b = std::min(W::kProbeBatch, EncoderT::kMaxRows / (2 + m));
+    nce_rows(pool, train, b, m, probe_rng_);
+    const float* queries = p_.rows;
+    const float* negatives = p_.rows + static_cast<std::ptrdiff_t>(2 * b) * C;
+    const corro_probe::NegativeGaps gaps =
+        corro_probe::negative_gaps(b, m, S, A, queries, negatives);
+    const int active =
+        corro_probe::active_dims(b, W::kCvaeLatent, p_.cvae.posterior(pool, queries, b));
+    const float* e = p_.encoder.encode(pool, p_.rows, b * (2 + m));
+    const float* k = e + static_cast<std::ptrdiff_t>(b) * L;
+    const float* n = e + static_cast<std::ptrdiff_t>(2 * b) * L;
+    return {static_cast<float>(gaps.reward_gap),
+            static_cast<float>(gaps.next_obs_gap),
+            static_cast<float>(gaps.reward_sd),
+            static_cast<float>(gaps.next_obs_sd),
+            static_cast<float>(active),
+            static_cast<float>(corro_probe::mean_cosine(b, 1, L, e, k)),
+            static_cast<float>(corro_probe::mean_cosine(b, m, L, e, n)),
+            static_cast<float>(corro_probe::mean_cosine(b - 1, 1, L, e, e + L))};
+  }
 
   // ---- stage 3: one BRAC step on the frozen encoder ------------------------------------------
   Stats step(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
@@ -176,7 +238,7 @@ class CorroLearner {
     if (self_attention_) train_aggregator(pool, e, T, N, B);
     p_.ac.finish(pool, rl_rows, st.rl);
     st.rl.z_mean_abs = mean_abs(p_.z, T * L);
-    st.cvae_loss = cvae_loss_;
+    st.cvae = cvae_last_;
     st.nce_loss = nce_loss_;
     return st;
   }
@@ -202,7 +264,7 @@ class CorroLearner {
     Sac::put_net(put, "aggregator", p_.aggregator);
     p_.ac.save_state(put);
     ByteWriter losses;
-    losses.put<float>(cvae_loss_);
+    for (float v : cvae_last_) losses.put<float>(v);
     losses.put<float>(nce_loss_);
     put("corro.stage_losses", std::move(losses).release());
     put("rng", p_.batch.streams_section(noise_));
@@ -215,7 +277,7 @@ class CorroLearner {
     Sac::get_net(get, "aggregator", p_.aggregator, source);
     p_.ac.load_state(get, source);
     ByteReader losses(get("corro.stage_losses"), source, "corro.stage_losses");
-    cvae_loss_ = losses.get<float>();
+    for (float& v : cvae_last_) v = losses.get<float>();
     nce_loss_ = losses.get<float>();
     losses.finish();
     p_.batch.load_streams_section(get("rng"), noise_, source);
@@ -261,9 +323,9 @@ class CorroLearner {
   };
 
   // n transitions of task `task` as [s, a, r, s'] rows at `out` (n <= 2)
-  void draw_rows(const TaskBuffer& task, int n, float* out) noexcept {
+  void draw_rows(const TaskBuffer& task, int n, Rng& rng, float* out) noexcept {
     const rl::RlBatch& d = p_.draw;
-    task.sample(stage_rng_, static_cast<std::size_t>(n),
+    task.sample(rng, static_cast<std::size_t>(n),
                 BatchOut{d.obs, d.act, d.rew, d.next_obs, d.done, p_.draw_rows});
     for (int i = 0; i < n; ++i) {
       float* row = out + static_cast<std::ptrdiff_t>(i) * C;
@@ -273,29 +335,37 @@ class CorroLearner {
       std::memcpy(row + S + A + 1, d.next_obs + i * S, sizeof(float) * S);
     }
   }
-  int draw_task(std::size_t n_train) noexcept {
-    return static_cast<int>(stage_rng_.below(static_cast<std::uint32_t>(n_train)));
+  static int draw_task(std::size_t n_train, Rng& rng) noexcept {
+    return static_cast<int>(rng.below(static_cast<std::uint32_t>(n_train)));
   }
 
   // stage 1: cvae_batch transitions of the pool (a task uniformly, then a transition of it;
   // the tasks' datasets are the same size, so this is uniform over the pool)
-  float cvae_step(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
+  CvaeLosses cvae_step(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
     const int n = corro_.cvae_batch;
     for (int r = 0; r < n; ++r)
-      draw_rows(*train[static_cast<std::size_t>(draw_task(train.size()))], 1,
-                p_.rows + static_cast<std::ptrdiff_t>(r) * C);
+      draw_rows(*train[static_cast<std::size_t>(draw_task(train.size(), stage_rng_))], 1,
+                stage_rng_, p_.rows + static_cast<std::ptrdiff_t>(r) * C);
     return p_.cvae.update(pool, p_.rows, n, static_cast<float>(corro_.cvae_beta), stage_rng_);
   }
 
-  // stage 2: b (query, key) pairs of one task each, M negatives per query sharing its (s, a)
+  // stage 2: one InfoNCE update on the rows of nce_rows
   float nce_step(ThreadPool& pool, std::span<const TaskBuffer* const> train) noexcept {
     const int b = corro_.nce_batch, m = corro_.nce_negatives;
+    nce_rows(pool, train, b, m, stage_rng_);
+    return p_.encoder.update(pool, p_.rows, b, m, static_cast<float>(corro_.nce_temperature));
+  }
+
+  // b (query, key) pairs of one task each, then m negatives per query sharing its (s, a), into
+  // p_.rows (queries, keys, negatives); every draw from rng
+  void nce_rows(ThreadPool& pool, std::span<const TaskBuffer* const> train, int b, int m,
+                Rng& rng) noexcept {
     float* queries = p_.rows;
     float* keys = p_.rows + static_cast<std::ptrdiff_t>(b) * C;
     float* negatives = p_.rows + static_cast<std::ptrdiff_t>(2 * b) * C;
     for (int i = 0; i < b; ++i) {
       float pair[2 * C];
-      draw_rows(*train[static_cast<std::size_t>(draw_task(train.size()))], 2, pair);
+      draw_rows(*train[static_cast<std::size_t>(draw_task(train.size(), rng))], 2, rng, pair);
       std::memcpy(queries + static_cast<std::ptrdiff_t>(i) * C, pair, sizeof(float) * C);
       std::memcpy(keys + static_cast<std::ptrdiff_t>(i) * C, pair + C, sizeof(float) * C);
     }
@@ -309,7 +379,7 @@ class CorroLearner {
                     sizeof(float) * (S + A));
       }
     if (generative_) {
-      const float* gen = p_.cvae.generate(pool, p_.sa, b * m, stage_rng_);  // (s'~, r~) rows
+      const float* gen = p_.cvae.generate(pool, p_.sa, b * m, rng);  // (s'~, r~) rows
       for (int j = 0; j < b * m; ++j) {
         float* row = negatives + static_cast<std::ptrdiff_t>(j) * C;
         row[S + A] = gen[static_cast<std::ptrdiff_t>(j) * (S + 1) + S];
@@ -319,9 +389,8 @@ class CorroLearner {
     } else {  // reward_randomize: r + N(0, sigma_r^2), s' kept
       const float sigma = static_cast<float>(corro_.reward_std);
       for (int j = 0; j < b * m; ++j)
-        negatives[static_cast<std::ptrdiff_t>(j) * C + S + A] += sigma * stage_rng_.normal();
+        negatives[static_cast<std::ptrdiff_t>(j) * C + S + A] += sigma * rng.normal();
     }
-    return p_.encoder.update(pool, p_.rows, b, m, static_cast<float>(corro_.nce_temperature));
   }
 
   // z_t from task t's n embeddings: self-attention or the mean
@@ -352,7 +421,9 @@ class CorroLearner {
   Parts p_;
   Rng noise_;      // "train.policy_noise": a~'s eps and the dual critic's interpolation
   Rng stage_rng_;  // stages 1-2: their draws and noise, from each stage's start
-  float cvae_loss_ = 0, nce_loss_ = 0;
+  Rng probe_rng_;  // stage_probe's draws, from each stage's start
+  StageRow cvae_last_{};
+  float nce_loss_ = 0;
 };
 
 }  // namespace csro::learners

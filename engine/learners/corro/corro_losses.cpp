@@ -49,7 +49,7 @@ void cvae_reparameterise_backward(int rows, int z_dim, const float* enc, const f
   }
 }
 
-float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc) {
+float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc, float* kl) {
   const profile::Scope timed(profile::Counter::loss);
   const double scale = static_cast<double>(beta) / rows;
   double sum = 0.0;
@@ -65,11 +65,12 @@ float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc
       g_log_v[k] = static_cast<float>(scale * -0.5 * (1.0 - v));
     }
   }
+  if (kl) *kl = static_cast<float>(sum / rows);
   return static_cast<float>(scale * sum);
 }
 
 float cvae_reconstruction(int rows, int obs_dim, const float* dec, const float* next_obs,
-                          const float* reward, float* grad_dec) {
+                          const float* reward, float* grad_dec, float* mse) {
   const profile::Scope timed(profile::Counter::loss);
   const int w = obs_dim + 1;
   const double n_obs = static_cast<double>(rows) * obs_dim;
@@ -86,6 +87,10 @@ float cvae_reconstruction(int rows, int obs_dim, const float* dec, const float* 
     const double e = static_cast<double>(d[obs_dim]) - reward[r];
     rew_sum += e * e;
     g[obs_dim] = static_cast<float>(2.0 * e / rows);
+  }
+  if (mse) {
+    mse[0] = static_cast<float>(obs_sum / n_obs);
+    mse[1] = static_cast<float>(rew_sum / rows);
   }
   return static_cast<float>(obs_sum / n_obs + rew_sum / rows);
 }

@@ -15,13 +15,16 @@ void cvae_reparameterise_backward(int rows, int z_dim, const float* enc, const f
                                   const float* grad_u, float* grad_enc);
 
 // beta * mean_rows[ -1/2 sum_k (1 + log v_k - m_k^2 - v_k) ]: the KL of N(m, v) to N(0, I),
-// averaged over rows. Writes (not adds) its gradient into grad_enc (rows x 2Z).
-float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc);
+// averaged over rows. Writes (not adds) its gradient into grad_enc (rows x 2Z), and the KL
+// without beta into *kl when given (for the stage's log).
+float cvae_kl(int rows, int z_dim, const float* enc, float beta, float* grad_enc,
+              float* kl = nullptr);
 
 // mean((s'^ - s')^2) + mean((r^ - r)^2), each averaged over its elements: dec ((rows x (S+1)):
-// s'^, then r^) against next_obs (rows x S) and reward (rows). Writes grad_dec (rows x (S+1)).
+// s'^, then r^) against next_obs (rows x S) and reward (rows). Writes grad_dec (rows x (S+1)),
+// and the two MSEs into mse[0] (s') and mse[1] (r) when given (for the stage's log).
 float cvae_reconstruction(int rows, int obs_dim, const float* dec, const float* next_obs,
-                          const float* reward, float* grad_dec);
+                          const float* reward, float* grad_dec, float* mse = nullptr);
 
 // ---- stage 2: the InfoNCE transition encoder (4.3) ---------------------------------------------
 

@@ -21,6 +21,11 @@
 
 namespace csro::learners {
 
+// One update's L_CVAE and its three terms (the KL without beta), for the stage's log.
+struct CvaeLosses {
+  float loss = 0, kl = 0, mse_next_obs = 0, mse_reward = 0;
+};
+
 // MaxRows: the largest CVAE batch and the largest set of negatives generated at once.
 template <int S, int A, int H, int Z, int MaxRows>
 class Cvae {
@@ -53,8 +58,8 @@ class Cvae {
   const Decoder& decoder() const noexcept { return dec_; }
 
   // One Adam step of both nets on L_CVAE over `rows` transitions x ([s, a, r, s'] rows); eps
-  // from `noise`. Returns L_CVAE.
-  float update(ThreadPool& pool, const float* x, int rows, float beta, Rng& noise) noexcept {
+  // from `noise`. Returns L_CVAE and its terms.
+  CvaeLosses update(ThreadPool& pool, const float* x, int rows, float beta, Rng& noise) noexcept {
     const float* enc = enc_.forward(pool, x, rows, enc_tape_);
     for (int i = 0; i < rows * Z; ++i) eps_[i] = noise.normal();
     losses::cvae_reparameterise(rows, Z, enc, eps_, u_);
@@ -67,8 +72,12 @@ class Cvae {
       std::memcpy(next_ + static_cast<std::ptrdiff_t>(r) * S, row + S + A + 1, sizeof(float) * S);
     }
     const float* dec = dec_.forward(pool, dec_in_, rows, dec_tape_);
-    const float loss = losses::cvae_kl(rows, Z, enc, beta, grad_enc_) +
-                       losses::cvae_reconstruction(rows, S, dec, next_, rew_, grad_dec_);
+    CvaeLosses out;
+    float mse[2];
+    out.loss = losses::cvae_kl(rows, Z, enc, beta, grad_enc_, &out.kl) +
+               losses::cvae_reconstruction(rows, S, dec, next_, rew_, grad_dec_, mse);
+    out.mse_next_obs = mse[0];
+    out.mse_reward = mse[1];
     dec_.zero_grad();
     dec_.backward(pool, dec_tape_, grad_dec_, grad_dec_in_);
     // the decoder's input gradient in the u columns, through u = m + sigma eps
@@ -81,7 +90,13 @@ class Cvae {
     enc_.backward(pool, enc_tape_, grad_enc_, nullptr);
     dec_.adam_step(pool);
     enc_.adam_step(pool);
-    return loss;
+    return out;
+  }
+
+  // The posterior's (m, log v) (rows x 2Z) of `rows` transitions, no gradient (a probe between
+  // updates: the training tape is overwritten by the next update's forward); valid until then.
+  const float* posterior(ThreadPool& pool, const float* x, int rows) noexcept {
+    return enc_.forward(pool, x, rows, enc_tape_);
   }
 
   // (s'~, r~) = Dec([s, a, u]) with u ~ N(0, I) from the prior, no gradient: for `rows` (s, a)

@@ -18,6 +18,7 @@ template <int In, int H, int L, int MaxTrainRows, int MaxRows>
 class TransitionEncoder {
  public:
   using Net = nn::Mlp<kernels::Act::identity, In, H, H, L>;
+  static constexpr int kMaxRows = MaxRows;
 
   TransitionEncoder(Arena& arena, const nn::AdamConfig& adam)
       : net_(arena, "transition_encoder", adam),

@@ -44,13 +44,22 @@ std::map<std::string, std::vector<std::byte>> state_of(const Corro& c) {
   return out;
 }
 
-// n updates of a stage; their mean loss
+// n updates of a stage (a probe after each when `probe`); their mean loss
 double run_stage(Corro& c, int stage, int n, csro::ThreadPool& pool,
-                 const std::vector<const csro::TaskBuffer*>& train) {
+                 const std::vector<const csro::TaskBuffer*>& train, bool probe = false) {
   c.begin_stage(stage);
   double sum = 0;
-  for (int i = 0; i < n; ++i) sum += c.stage_step(stage, pool, train);
+  for (int i = 0; i < n; ++i) {
+    sum += c.stage_step(stage, pool, train)[0];
+    if (probe) c.stage_probe(pool, train);
+  }
   return sum / n;
+}
+
+Corro::StageRow row_of(float loss) {
+  Corro::StageRow r;
+  r.fill(loss);
+  return r;
 }
 
 }  // namespace
@@ -85,8 +94,8 @@ TEST_SUITE("unit") {
     const auto s2 = state_of(corro);
     CHECK(s2.at("transition_encoder.params") != s1.at("transition_encoder.params"));
     CHECK(s2.at("cvae.decoder.params") == s1.at("cvae.decoder.params"));  // generation only
-    corro.end_stage(0, static_cast<float>(late));
-    corro.end_stage(1, static_cast<float>(nce));
+    corro.end_stage(0, row_of(static_cast<float>(late)));
+    corro.end_stage(1, row_of(static_cast<float>(nce)));
 
     for (int i = 0; i < 3; ++i) {
       const auto st = corro.step(pool, train);
@@ -100,10 +109,46 @@ TEST_SUITE("unit") {
     CHECK(s3.at("q1.params") != s2.at("q1.params"));
 
     csro::test::AllocationCount count;
-    run_stage(corro, 0, 2, pool, train);
-    run_stage(corro, 1, 2, pool, train);
+    run_stage(corro, 0, 2, pool, train, /*probe=*/true);
+    run_stage(corro, 1, 2, pool, train, /*probe=*/true);
     corro.step(pool, train);
     CHECK(count.delta() == 0);
+  }
+
+  TEST_CASE("corro learner: stage 1 logs L_CVAE's terms; the probe leaves the training's bytes") {
+    const auto data = random_buffers(30, 2);
+    const auto train = ptrs(data);
+    const auto cfg = tiny_config();
+    csro::ThreadPool pool(1);
+    Corro corro(cfg, 5);
+    corro.begin_stage(0);
+    const Corro::StageRow r = corro.stage_step(0, pool, train);
+    // L_CVAE = beta KL + MSE s' + MSE r (the KL logged without beta)
+    CHECK(r[0] == doctest::Approx(cfg.corro.cvae_beta * r[1] + r[2] + r[3]).epsilon(1e-5));
+    CHECK(r[1] >= 0.0f);
+    CHECK(r[2] > 0.0f);
+    CHECK(r[3] > 0.0f);
+    corro.begin_stage(1);
+    const Corro::StageRow n = corro.stage_step(1, pool, train);
+    CHECK(std::isfinite(n[0]));
+    CHECK(std::isnan(n[1]));  // stage 2 has no CVAE terms
+    const Corro::ProbeRow p = corro.stage_probe(pool, train);
+    for (float v : p) CHECK(std::isfinite(v));
+    CHECK(p[0] > 0.0f);   // generated r~ differ from r_q
+    CHECK(p[4] >= 0.0f);  // active dims
+    CHECK(p[4] <= static_cast<float>(csro::learners::CorroWidths::kCvaeLatent));
+    for (int c = 5; c < 8; ++c) CHECK(std::fabs(p[static_cast<std::size_t>(c)]) <= 1.0f + 1e-5f);
+
+    // the same updates with a probe after each end with the same bytes
+    std::map<std::string, std::vector<std::byte>> states[2];
+    for (int probe = 0; probe < 2; ++probe) {
+      Corro c(cfg, 6);
+      run_stage(c, 0, 4, pool, train, probe == 1);
+      run_stage(c, 1, 4, pool, train, probe == 1);
+      c.step(pool, train);
+      states[probe] = state_of(c);
+    }
+    CHECK(states[0] == states[1]);
   }
 
   TEST_CASE(

@@ -51,6 +51,9 @@ TEST_SUITE("unit") {
     CHECK(grad[0] == doctest::Approx(0.1f));   // beta / rows * m
     CHECK(grad[1] == doctest::Approx(0.0f));   // beta / rows * -1/2 (1 - v), v = 1
     CHECK(grad[3] == doctest::Approx(0.05f));  // 0.1 * -1/2 * (1 - 2)
+    float unweighted = 0;                      // the log's KL: the same mean without beta
+    CHECK(L::cvae_kl(2, 1, enc, 0.2f, grad, &unweighted) == kl);
+    CHECK(unweighted == doctest::Approx((0.5 + (1.0 - std::log(2.0)) / 2.0) / 2.0).epsilon(1e-6));
 
     const auto x = random_values(3 * 2 * 4, 1);
     std::vector<float> g(x.size());
@@ -69,6 +72,10 @@ TEST_SUITE("unit") {
     CHECK(grad[0] == doctest::Approx(1.0f));   // 2 * 1 / 2
     CHECK(grad[1] == doctest::Approx(2.0f));   // 2 * 2 / 2
     CHECK(grad[2] == doctest::Approx(-1.0f));  // 2 * -0.5 / 1
+    float mse[2];                              // the log's terms: (1 + 4) / 2 and 0.25
+    CHECK(L::cvae_reconstruction(1, 2, dec, next, rew, grad, mse) == doctest::Approx(2.75f));
+    CHECK(mse[0] == doctest::Approx(2.5f));
+    CHECK(mse[1] == doctest::Approx(0.25f));
 
     const auto d = random_values(4 * 3, 2), s = random_values(4 * 2, 3), r = random_values(4, 4);
     std::vector<float> g(d.size());
