@@ -86,6 +86,7 @@ void PlanarRobot::World::build(const RobotOptions& opt) {
   const std::uint16_t mask = !opt.contacts          ? 0
                              : model.self_collision ? (kFloorBits | kRobotBits)
                                                     : kFloorBits;
+  bool pinned_ground = false;  // a flywheel pin holds the ground in the island (below)
   for (int i = 0; i < model.body_count; ++i) {
     const BodySpec& s = model.bodies[static_cast<std::size_t>(i)];
     const auto u = static_cast<std::size_t>(i);
@@ -162,6 +163,15 @@ void PlanarRobot::World::build(const RobotOptions& opt) {
     gear_def.ratio = -1.0f;
     world.CreateJoint(&gear_def);
     lumped_armature[u] = 0.0f;
+    // The gear copies what it needs from its joints when it is made, and a pin never pushes:
+    // its flywheel has no gravity and gets only angular impulses, so it rests exactly on the
+    // pin point and every pin impulse is 0. The pin's one duty left is to put the ground into
+    // the island, where the gear reads it as its fourth body. The free robot is one island, so
+    // the first pin does that for all and the others go (each cost as much as a hinge in every
+    // solver iteration); a welded torso splits it into one island per limb (islands do not
+    // cross a static body), so there every pin stays.
+    if (pinned_ground && !opt.fixed_root) world.DestroyJoint(gear_def.joint2);
+    pinned_ground = true;
   }
 }
 
