@@ -68,7 +68,7 @@ struct PlanarRobot::World {
   dGeomID floor = nullptr;
   std::array<dBodyID, kMaxBodies> body{};
   std::array<std::array<dGeomID, kMaxGeoms>, kMaxBodies> geom{};
-  std::array<dJointID, kMaxBodies> hinge{}, plane{};
+  std::array<dJointID, kMaxBodies> hinge{};
 
   // body i's hinge (i >= 1): sign and the torque law's current coefficients
   std::array<double, kMaxBodies> sigma{}, stiffness{}, damping{}, gear{};
@@ -106,7 +106,7 @@ void PlanarRobot::World::build() {
   dWorldSetERP(world, kGlobalErp);
   dWorldSetCFM(world, kGlobalCfm);
   dWorldSetAutoDisableFlag(world, 0);
-  // reserve the stepper's working memory once (the largest island: every body, hinge, plane
+  // reserve the stepper's working memory once (the largest island: every body, hinge
   // and a full contact buffer needs well under this), so no step reallocates it
   dWorldStepReserveInfo reserve{};
   reserve.struct_size = sizeof reserve;
@@ -145,12 +145,14 @@ void PlanarRobot::World::build() {
       dGeomSetOffsetRotation(g, r);
       geom[u][static_cast<std::size_t>(c)] = g;
     }
-    if (i == 0 && fixed_root) {
-      dBodySetKinematic(b);  // welded: infinite mass, zero velocity
-    } else {
-      plane[u] = dJointCreatePlane2D(world, nullptr);
-      dJointAttach(plane[u], b, nullptr);
-    }
+    // No Plane2D joints: nothing pushes out of the plane (gravity, hinge torques, contact
+    // normals and the one friction direction all lie in it; isotropic inertias, so no
+    // gyroscopic torque), and the hinges already hold each child's z and tilts to its parent.
+    // Plane2D's 3 rows per body only duplicated those (51 instead of 30 equality rows on the
+    // cheetah, and dWorldStep's factorisation is cubic in them); the rows out of the plane
+    // decouple exactly from those in it, so the in-plane motion is the same to rounding
+    // (README_planar.md, "Speed"). project() still removes any drift after each sub-step.
+    if (i == 0 && fixed_root) dBodySetKinematic(b);  // welded: infinite mass, zero velocity
     if (i == 0) continue;
     // the hinge at the child's origin, axis +z: engine relative angle = sigma * q (spec 7.1)
     const double sg = -s.axis_y;
@@ -209,7 +211,7 @@ void PlanarRobot::World::near(void* data, dGeomID a, dGeomID b) {
   for (int k = 0; k < n; ++k) {
     dContact& c = out[k];
     const dReal* nrm = c.geom.normal;
-    // one friction direction, in the plane (the out-of-plane one is Plane2D's business)
+    // one friction direction, in the plane (nothing moves out of it)
     c.surface.mode =
         dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactMu2 | dContactFDir1;
     c.surface.mu = mu;
@@ -232,8 +234,8 @@ void PlanarRobot::World::collide_all() {
   if (contacts) dSpaceCollide(space, this, &World::near);
 }
 
-// Plane2D holds z, v_z and the tilt rates but lets positions and orientations drift: put every
-// body back on z = 0 with a pure z rotation, and track its continuous angle.
+// Nothing drives the bodies out of the plane, but rounding lets positions and orientations drift:
+// put every body back on z = 0 with a pure z rotation, and track its continuous angle.
 void PlanarRobot::World::project() {
   for (int i = 0; i < model.body_count; ++i) {
     const auto u = static_cast<std::size_t>(i);
@@ -321,7 +323,8 @@ void PlanarRobot::set_scale(const PhysicsScale& scale) noexcept {
     // spec 7.3 option B: the hinge's armature joins the child's own inertia
     inertia[u] = static_cast<double>(s.inertia) * scale.inertia[u] + (i > 0 ? s.armature : 0.0f);
     total += mass[u];
-    // the tilt inertias are never excited (Plane2D); isotropic keeps the mass matrix well scaled
+    // the tilt inertias are never excited (planar motion); isotropic keeps the mass matrix well
+    // scaled and the motion free of gyroscopic torques
     dMass md;
     dMassSetParameters(&md, mass[u], 0, 0, 0, inertia[u], inertia[u], inertia[u], 0, 0, 0);
     // a welded torso stays kinematic (dBodySetMass would give it a finite mass again)

@@ -2,8 +2,9 @@
 // 7.3-7.5), driven and read in MuJoCo's generalized coordinates; the ODE twin of
 // box2d::PlanarRobot with the same public interface.
 //
-// Construction: MuJoCo (x, z) is ODE (x, y), every body on its own dJointCreatePlane2D (z = 0)
-// and re-projected onto the plane after every sub-step; ODE bodies sit at their COM with the
+// Construction: MuJoCo (x, z) is ODE (x, y); no force leaves the plane z = 0 and the hinges hold
+// the bodies to each other in it (no Plane2D joints, see the .cpp), and every body is
+// re-projected onto the plane after every sub-step; ODE bodies sit at their COM with the
 // capsules as offset dCapsule geoms; hinges (axis +z, so the engine angle is sigma * q with
 // sigma = -axis_y) at the MuJoCo frame origins with soft stops (MuJoCo's solref recipe of spec
 // 7.4). Torque control: every sub-step each hinge gets dJointAddHingeTorque(sigma * tau),
