@@ -6,7 +6,7 @@
 //
 // Each float vector type V carries V::W, V::I (its int32 vector) and V::M (its comparison mask).
 // Constructors are static members (V::loadu(p), V::set1(x), ...); arithmetic is free functions and
-// operators found by ADL, so one template (kernels/math.hpp) serves every ISA.
+// operators found by ADL, so one template (kernels/math.hpp, kernels/dense.hpp) serves every ISA.
 //
 // Every op is the exact IEEE-754 single-precision equivalent of its scalar form under the default
 // rounding mode: + - * / sqrt are correctly rounded, fma(a, b, c) = a*b + c rounded once, and
@@ -62,6 +62,13 @@ struct VecF1 {
   void storeu(float* p) const noexcept { *p = v; }
   void storeu_partial(float* p, std::size_t n) const noexcept {
     if (n) *p = v;
+  }
+  // lanes < n (n in 0..W), for a tail mask computed once and used by many loads and stores
+  static MaskF1 first(int n) noexcept { return {n > 0}; }
+  // masked-off lanes are never read or written (and read back as zero)
+  static VecF1 loadu_masked(const float* p, MaskF1 m) noexcept { return {m.m ? *p : 0.0f}; }
+  void storeu_masked(float* p, MaskF1 m) const noexcept {
+    if (m.m) *p = v;
   }
 };
 
@@ -173,6 +180,9 @@ inline VecI1 sra(VecI1 a) noexcept {
   return {a.v >> K};  // arithmetic in C++20
 }
 
+// W x W transpose in registers: lane j of r[i] goes to lane i of r[j] (a copy, so exact)
+inline void transpose(VecF1 (&)[1]) noexcept {}
+
 // ---- AVX2 + FMA (W = 8) -------------------------------------------------------------------------
 #if defined(__AVX2__) && defined(__FMA__)
 struct VecI8 {
@@ -206,6 +216,15 @@ struct VecF8 {
   void storeu(float* p) const noexcept { _mm256_storeu_ps(p, v); }
   void storeu_partial(float* p, std::size_t n) const noexcept {
     _mm256_maskstore_ps(p, detail8::prefix_mask(n), v);
+  }
+  static MaskF8 first(int n) noexcept {
+    return {_mm256_castsi256_ps(detail8::prefix_mask(static_cast<std::size_t>(n)))};
+  }
+  static VecF8 loadu_masked(const float* p, MaskF8 m) noexcept {
+    return {_mm256_maskload_ps(p, _mm256_castps_si256(m.m))};
+  }
+  void storeu_masked(float* p, MaskF8 m) const noexcept {
+    _mm256_maskstore_ps(p, _mm256_castps_si256(m.m), v);
   }
 };
 
@@ -307,6 +326,27 @@ template <int K>
 inline VecI8 sra(VecI8 a) noexcept {
   return {_mm256_srai_epi32(a.v, K)};
 }
+
+inline void transpose(VecF8 (&r)[8]) noexcept {
+  __m256 t[8], u[8];
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm256_unpacklo_ps(r[2 * i].v, r[2 * i + 1].v);
+    t[2 * i + 1] = _mm256_unpackhi_ps(r[2 * i].v, r[2 * i + 1].v);
+  }
+#pragma GCC unroll 2
+  for (int q = 0; q < 2; ++q) {  // rows 4q..4q+3: u[4q + j] holds columns j, j + 4
+    u[4 * q] = _mm256_shuffle_ps(t[4 * q], t[4 * q + 2], 0x44);
+    u[4 * q + 1] = _mm256_shuffle_ps(t[4 * q], t[4 * q + 2], 0xEE);
+    u[4 * q + 2] = _mm256_shuffle_ps(t[4 * q + 1], t[4 * q + 3], 0x44);
+    u[4 * q + 3] = _mm256_shuffle_ps(t[4 * q + 1], t[4 * q + 3], 0xEE);
+  }
+#pragma GCC unroll 4
+  for (int j = 0; j < 4; ++j) {
+    r[j].v = _mm256_permute2f128_ps(u[j], u[4 + j], 0x20);
+    r[j + 4].v = _mm256_permute2f128_ps(u[j], u[4 + j], 0x31);
+  }
+}
 #endif  // __AVX2__ && __FMA__
 
 // ---- AVX-512 (W = 16) ---------------------------------------------------------------------------
@@ -328,7 +368,7 @@ struct VecF16 {
   __m512 v;
 
   static __mmask16 prefix(std::size_t n) noexcept {
-    return static_cast<__mmask16>((1u << n) - 1u);  // n < 16
+    return static_cast<__mmask16>((1u << n) - 1u);  // n <= 16
   }
   static VecF16 set1(float x) noexcept { return {_mm512_set1_ps(x)}; }
   static VecF16 zero() noexcept { return {_mm512_setzero_ps()}; }
@@ -342,6 +382,11 @@ struct VecF16 {
   void storeu_partial(float* p, std::size_t n) const noexcept {
     _mm512_mask_storeu_ps(p, prefix(n), v);
   }
+  static MaskF16 first(int n) noexcept { return {prefix(static_cast<std::size_t>(n))}; }
+  static VecF16 loadu_masked(const float* p, MaskF16 m) noexcept {
+    return {_mm512_maskz_loadu_ps(m.m, p)};
+  }
+  void storeu_masked(float* p, MaskF16 m) const noexcept { _mm512_mask_storeu_ps(p, m.m, v); }
 };
 
 inline VecF16 operator+(VecF16 a, VecF16 b) noexcept {
@@ -442,6 +487,36 @@ inline VecI16 srl(VecI16 a) noexcept {
 template <int K>
 inline VecI16 sra(VecI16 a) noexcept {
   return {_mm512_maskz_srai_epi32(kAll16, a.v, K)};
+}
+
+inline void transpose(VecF16 (&r)[16]) noexcept {
+  const __mmask8 f8 = 0xFF;
+  __m512 t[16], u[16];
+#pragma GCC unroll 8
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_maskz_unpacklo_ps(kAll16, r[2 * i].v, r[2 * i + 1].v);
+    t[2 * i + 1] = _mm512_maskz_unpackhi_ps(kAll16, r[2 * i].v, r[2 * i + 1].v);
+  }
+#pragma GCC unroll 4
+  for (int q = 0; q < 4; ++q) {  // rows 4q..4q+3: u[4q + j] holds columns 4L + j in lane L
+    const __m512d t0 = _mm512_castps_pd(t[4 * q]), t1 = _mm512_castps_pd(t[4 * q + 1]);
+    const __m512d t2 = _mm512_castps_pd(t[4 * q + 2]), t3 = _mm512_castps_pd(t[4 * q + 3]);
+    u[4 * q] = _mm512_castpd_ps(_mm512_maskz_unpacklo_pd(f8, t0, t2));
+    u[4 * q + 1] = _mm512_castpd_ps(_mm512_maskz_unpackhi_pd(f8, t0, t2));
+    u[4 * q + 2] = _mm512_castpd_ps(_mm512_maskz_unpacklo_pd(f8, t1, t3));
+    u[4 * q + 3] = _mm512_castpd_ps(_mm512_maskz_unpackhi_pd(f8, t1, t3));
+  }
+#pragma GCC unroll 4
+  for (int j = 0; j < 4; ++j) {
+    const __m512 lo = _mm512_maskz_shuffle_f32x4(kAll16, u[j], u[4 + j], 0x88);
+    const __m512 hi = _mm512_maskz_shuffle_f32x4(kAll16, u[j], u[4 + j], 0xDD);
+    const __m512 lo2 = _mm512_maskz_shuffle_f32x4(kAll16, u[8 + j], u[12 + j], 0x88);
+    const __m512 hi2 = _mm512_maskz_shuffle_f32x4(kAll16, u[8 + j], u[12 + j], 0xDD);
+    r[j].v = _mm512_maskz_shuffle_f32x4(kAll16, lo, lo2, 0x88);
+    r[j + 8].v = _mm512_maskz_shuffle_f32x4(kAll16, lo, lo2, 0xDD);
+    r[j + 4].v = _mm512_maskz_shuffle_f32x4(kAll16, hi, hi2, 0x88);
+    r[j + 12].v = _mm512_maskz_shuffle_f32x4(kAll16, hi, hi2, 0xDD);
+  }
 }
 #endif  // __AVX512F__
 
