@@ -4,7 +4,9 @@
 // sub-step, the control period's sub-steps, observation, reward and termination, and a reset when
 // the episode ends. The raw figure times the physics alone on that world (hinge torques and the
 // engine's step, the same actions, episodes of the env's mean length) and counts engine steps, so
-// env / (raw / substeps) is what the wrapper around the engine costs.
+// env / (raw / substeps) is what the wrapper around the engine costs. Where the MuJoCo reference
+// backend ran in the same invocation, a second table gives each env's rate as a ratio to MuJoCo's
+// on the same robot, against issue 20's targets.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -30,8 +32,18 @@ double target_of(std::string_view name, std::string_view backend) {
   return 0.0;
 }
 
+// issue 20: every re-implemented env >= 1.5x MuJoCo's env steps/s, the Box2D cheetah >= 2x
+double mujoco_ratio_target(std::string_view name, std::string_view backend) {
+  return name == "cheetah_vel" && backend == "box2d" ? 2.0 : 1.5;
+}
+
+struct EnvRate {
+  std::string name, backend;
+  double rate = 0.0;
+};
+
 template <class E>
-void bench_env(Context& ctx, Table& table) {
+void bench_env(Context& ctx, Table& table, std::vector<EnvRate>& rates) {
   const std::string env_key = "env_" + std::string(E::kName) + "_" + std::string(E::kBackend);
   const std::string raw_key = std::string(E::kBackend) + "_raw_" + std::string(E::kName);
   const double target = target_of(E::kName, E::kBackend);
@@ -70,6 +82,7 @@ void bench_env(Context& ctx, Table& table) {
       }
     });
     env_rate = 1e6 / t.median_us;
+    rates.push_back({std::string(E::kName), std::string(E::kBackend), env_rate});
     ctx.figures.set(env_key + "_us", t.median_us);
     ctx.figures.set(env_key + "_steps_per_s", env_rate);
   }
@@ -124,15 +137,37 @@ void bench_env(Context& ctx, Table& table) {
 void bench_envs(Context& ctx) {
   Table table({"env", "env steps/s", "raw engine steps/s", "substeps", "raw / substeps",
                "env % of raw", "target", "met"});
+  std::vector<EnvRate> rates;
   [&]<class... E>(envs::TypeList<E...>) {
     (([&] {
-       if constexpr (!std::is_same_v<E, envs::PointRobot>) bench_env<E>(ctx, table);
+       if constexpr (!std::is_same_v<E, envs::PointRobot>) bench_env<E>(ctx, table, rates);
      }()),
      ...);
   }(envs::EnvList{});
   if (!table.empty())
     std::printf("%s(one core; random actions, reset when an episode ends)\n\n",
                 (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
+
+  // each env against MuJoCo on the same robot, measured above in this run
+  Table vs({"env", "env steps/s", "mujoco steps/s", "env / mujoco", "target", "met"});
+  for (const EnvRate& r : rates) {
+    if (r.backend == "mujoco") continue;
+    const auto ref = std::find_if(rates.begin(), rates.end(), [&](const EnvRate& m) {
+      return m.backend == "mujoco" && m.name == r.name;
+    });
+    if (ref == rates.end() || ref->rate <= 0.0) continue;
+    const double ratio = r.rate / ref->rate, target = mujoco_ratio_target(r.name, r.backend);
+    const std::string key = "env_" + r.name + "_" + r.backend + "_vs_mujoco";
+    const std::string met = ratio >= target ? "yes" : "NO";
+    ctx.figures.set(key, ratio);
+    vs.row({"env_" + r.name + "_" + r.backend, fmt_num(r.rate, 0), fmt_num(ref->rate, 0),
+            fmt_num(ratio, 2) + "x", ">= " + fmt_num(target, 1) + "x", met});
+    ctx.check_table.row(
+        {">= " + fmt_num(target, 1) + "x MuJoCo's env steps/s", key, fmt_num(ratio, 2), met});
+  }
+  if (!vs.empty())
+    std::printf("%s(the same run; issue 20's targets)\n\n",
+                (ctx.opt.markdown ? vs.markdown() : vs.str()).c_str());
 }
 
 }  // namespace csro::perf
