@@ -533,7 +533,8 @@ std::string run_gnuplot(const std::string& gnuplot, const fs::path& dir, const s
 
 }  // namespace
 
-ReportFiles build_report(const std::vector<Run>& runs, const std::vector<Collection>& collections) {
+ReportFiles build_report(const std::vector<Run>& runs, const std::vector<Collection>& collections,
+                         const std::vector<std::filesystem::path>& unfinished) {
   const std::vector<Group> groups = group_runs(runs);
   Meters meters;
   for (const Run& r : runs) meters.emplace_back(&r, measure_run(r));
@@ -562,6 +563,16 @@ ReportFiles build_report(const std::vector<Run>& runs, const std::vector<Collect
                         cell(g.env), cell(g.label), r->results.seed, cell(r->results.config_hash),
                         r->results.iteration, r->has_traces ? "yes" : "no",
                         r->has_probe ? "yes" : "no");
+  if (!unfinished.empty()) {
+    md += fmt::format(
+        "\nLeft out, not finished (no results.json yet: a run still going, or a collection):");
+    for (const std::filesystem::path& d : unfinished) md += fmt::format(" `{}`", cell(d.string()));
+    md += "\n";
+    out.notes.push_back(
+        fmt::format("{} director{} without results.json left out (listed in "
+                    "report.md)",
+                    unfinished.size(), unfinished.size() == 1 ? "y" : "ies"));
+  }
   std::string meter_csv = "env,group,algo,seed,protocol,measure,value\n";
   int figure_no = 0;
   for (const auto& [env, gs] : by_env(groups)) {

@@ -29,8 +29,10 @@ struct ReportFiles {
 // Groups the runs (throws on conflicting runs) and makes report.md, every figure and meter.csv
 // (the context-shift meter, meter.hpp, per run and its mean ± std per group). `collections`
 // (load_collections(runs)) feed each env's "Data" section; without them it says so.
+// `unfinished` (find_run_dirs' directories without results.json) are listed as left out.
 ReportFiles build_report(const std::vector<Run>& runs,
-                         const std::vector<Collection>& collections = {});
+                         const std::vector<Collection>& collections = {},
+                         const std::vector<std::filesystem::path>& unfinished = {});
 
 // The gnuplot executable on PATH; throws csro::Error naming gnuplot and the Debian package
 // gnuplot-nox when there is none.

@@ -520,13 +520,14 @@ bool is_run_dir(const fs::path& dir) {
   return first.rfind("# csro resolved config", 0) == 0;
 }
 
-std::vector<fs::path> find_run_dirs(const std::vector<fs::path>& inputs) {
+std::vector<fs::path> find_run_dirs(const std::vector<fs::path>& inputs,
+                                    std::vector<fs::path>* unfinished) {
   std::vector<fs::path> out;
   std::set<fs::path> seen;
-  auto add = [&](const fs::path& p) {
+  auto add = [&](const fs::path& p, std::vector<fs::path>& to) {
     std::error_code ec;
     const fs::path canon = fs::weakly_canonical(p, ec);
-    if (seen.insert(ec ? p : canon).second) out.push_back(p);
+    if (seen.insert(ec ? p : canon).second) to.push_back(p);
   };
   for (const fs::path& input : inputs) {
     std::error_code ec;
@@ -535,7 +536,7 @@ std::vector<fs::path> find_run_dirs(const std::vector<fs::path>& inputs) {
                    .expected = "a run directory or a directory of run directories",
                    .found = fs::exists(input, ec) ? "a file" : "nothing (no such directory)"});
     if (is_run_dir(input)) {
-      add(input);
+      add(input, out);
       continue;
     }
     std::vector<fs::path> found;
@@ -558,7 +559,8 @@ std::vector<fs::path> find_run_dirs(const std::vector<fs::path>& inputs) {
            .expected = "a run directory (with results.json) or directories of runs below it",
            .found = "no run directory"});
     std::sort(found.begin(), found.end());
-    for (const fs::path& p : found) add(p);
+    for (const fs::path& p : found)
+      add(p, unfinished && !fs::is_regular_file(p / "results.json", ec) ? *unfinished : out);
   }
   return out;
 }

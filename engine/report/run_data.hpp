@@ -164,7 +164,12 @@ bool is_run_dir(const std::filesystem::path& dir);
 // The run directories named by `inputs`: an input that is a run directory stands for itself;
 // any other directory is searched recursively (symlinks not followed, nothing below a run
 // directory), in sorted order. Duplicates (the same directory reached twice) are dropped.
-// Throws when an input does not exist or holds no run.
-std::vector<std::filesystem::path> find_run_dirs(const std::vector<std::filesystem::path>& inputs);
+// With `unfinished`, directories the search finds without results.json (a run or sweep still
+// going, a `csro collect` output) go there instead, so a sweep in progress can be reported;
+// a run directory named as an input is always returned. Throws when an input does not exist or
+// holds no run.
+std::vector<std::filesystem::path> find_run_dirs(
+    const std::vector<std::filesystem::path>& inputs,
+    std::vector<std::filesystem::path>* unfinished = nullptr);
 
 }  // namespace csro::report

@@ -196,6 +196,35 @@ TEST_SUITE("unit") {
     CHECK(e.has("no such directory"));
   }
 
+  TEST_CASE("report find_run_dirs: a sweep in progress - its unfinished runs are left out, named") {
+    csro::test::TempDir tmp("report-unfinished");
+    csro::test::write_fake_sweep(tmp / "sweep");
+    // a run still training and a `csro collect` output: a resolved config.toml, no results.json
+    for (const char* d : {"point_robot-csro-seed2", "collect"}) {
+      fs::create_directories(tmp / "sweep" / d);
+      std::ofstream(tmp / "sweep" / d / "config.toml") << "# csro resolved config, hash 0\n";
+    }
+    std::vector<fs::path> unfinished;
+    const auto dirs = find_run_dirs({tmp / "sweep"}, &unfinished);
+    CHECK(dirs.size() == 4);
+    REQUIRE(unfinished.size() == 2);
+    CHECK(unfinished[0].filename() == "collect");
+    CHECK(unfinished[1].filename() == "point_robot-csro-seed2");
+    // without the list they count as runs (and loading one names its missing results.json)
+    CHECK(find_run_dirs({tmp / "sweep"}).size() == 6);
+    // named as an input, an unfinished run stands for itself
+    unfinished.clear();
+    CHECK(find_run_dirs({tmp / "sweep" / "collect"}, &unfinished).size() == 1);
+    CHECK(unfinished.empty());
+
+    std::vector<Run> runs;
+    for (const fs::path& d : dirs) runs.push_back(load_run(d));
+    const ReportFiles files = build_report(runs, {}, {tmp / "sweep" / "point_robot-csro-seed2"});
+    CHECK(files.markdown.find("Left out, not finished") != std::string::npos);
+    CHECK(files.markdown.find("point_robot-csro-seed2") != std::string::npos);
+    CHECK(build_report(runs).markdown.find("Left out, not finished") == std::string::npos);
+  }
+
   TEST_CASE("report load_run: missing or corrupt files are named") {
     csro::test::TempDir tmp("report-load");
     csro::test::write_fake_run(tmp / "r", {});
