@@ -25,7 +25,7 @@ namespace dense {
 // MR rows x NV vectors (MR * NV accumulators), kCv chains per pass of the N = 1 X^T path, and
 // the variant's elementwise tanh (the gemm's tanh epilogue, so gemm + tanh = gemm, then tanh).
 template <class Vec, int Regs, int MR, int NV, int ColChains,
-          void (*Tanh)(std::size_t, const float*, float*)>
+          void (*Tanh)(std::size_t, const float*, float*) noexcept>
 struct GemmShape {
   using V = Vec;
   static constexpr int kRegs = Regs, kMr = MR, kNv = NV, kCv = ColChains;

@@ -15,16 +15,16 @@ namespace csro::kernels::detail {
 extern const DenseKernels dense_ref;
 extern const MathKernels math_ref;
 // elementwise tanh of each variant (kernels/*/math.cpp), also used by its gemm epilogue
-void tanh_ref(std::size_t count, const float* x, float* y);
+void tanh_ref(std::size_t count, const float* x, float* y) noexcept;
 #if defined(CSRO_HAVE_AVX2)
 extern const DenseKernels dense_avx2;
 extern const MathKernels math_avx2;
-void tanh_avx2(std::size_t count, const float* x, float* y);
+void tanh_avx2(std::size_t count, const float* x, float* y) noexcept;
 #endif
 #if defined(CSRO_HAVE_AVX512)
 extern const DenseKernels dense_avx512;
 extern const MathKernels math_avx512;
-void tanh_avx512(std::size_t count, const float* x, float* y);
+void tanh_avx512(std::size_t count, const float* x, float* y) noexcept;
 #endif
 
 }  // namespace csro::kernels::detail

@@ -210,7 +210,7 @@ float focal_loss_ref(int t, int dim, const float* z, const std::int32_t* task_id
 
 }  // namespace
 
-void tanh_ref(std::size_t count, const float* x, float* y) {
+void tanh_ref(std::size_t count, const float* x, float* y) noexcept {
   for (std::size_t i = 0; i < count; ++i) y[i] = tanh1(x[i]);
 }
 

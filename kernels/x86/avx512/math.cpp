@@ -30,7 +30,7 @@ void sigmoid_avx512(std::size_t count, const float* x, float* y) {
 
 }  // namespace
 
-void tanh_avx512(std::size_t count, const float* x, float* y) {
+void tanh_avx512(std::size_t count, const float* x, float* y) noexcept {
   simd::map1<V>(count, x, y, [](V v) noexcept { return simd::tanh_v(v); });
 }
 
