@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "kernels/kernels.hpp"
 #include "kernels/simd.hpp"
 
 namespace csro::kernels::simd {
@@ -361,6 +362,49 @@ float focal_loss(int t, int dim, const float* z, const std::int32_t* task_ids, f
 }
 
 }  // namespace loss
+
+// The elementwise tanh over a whole array: each variant exports one (kernels/detail/parts.hpp),
+// as a named noexcept function, because its gemm's tanh epilogue takes it as a template argument.
+template <class V>
+void tanh_map(std::size_t count, const float* x, float* y) noexcept {
+  map1<V>(count, x, y, [](V v) noexcept { return tanh_v(v); });
+}
+
+// A SIMD variant's part of the table, laid out at compile time (constinit in each
+// x86/*/math.cpp); Tanh is its exported tanh_map<V>.
+template <class V, void (*Tanh)(std::size_t, const float*, float*) noexcept>
+constexpr MathKernels math_table() noexcept {
+  using Map = void (*)(std::size_t, const float*, float*);
+  constexpr Map exp = [](std::size_t n, const float* x, float* y) {
+    map1<V>(n, x, y, [](V v) noexcept { return exp_v(v); });
+  };
+  constexpr Map log = [](std::size_t n, const float* x, float* y) {
+    map1<V>(n, x, y, [](V v) noexcept { return log_v(v); });
+  };
+  constexpr Map softplus = [](std::size_t n, const float* x, float* y) {
+    map1<V>(n, x, y, [](V v) noexcept { return softplus_v(v); });
+  };
+  constexpr Map log_sigmoid = [](std::size_t n, const float* x, float* y) {
+    map1<V>(n, x, y, [](V v) noexcept { return log_sigmoid_v(v); });
+  };
+  constexpr Map sigmoid = [](std::size_t n, const float* x, float* y) {
+    map1<V>(n, x, y, [](V v) noexcept { return sigmoid_v(v); });
+  };
+  return MathKernels{
+      .exp = exp,
+      .log = log,
+      .tanh = Tanh,
+      .softplus = softplus,
+      .log_sigmoid = log_sigmoid,
+      .sigmoid = sigmoid,
+      .tanh_gaussian_forward = loss::tanh_gaussian_forward<V>,
+      .tanh_gaussian_backward = loss::tanh_gaussian_backward<V>,
+      .gaussian_nll_forward = loss::gaussian_nll_forward<V>,
+      .gaussian_nll_backward = loss::gaussian_nll_backward<V>,
+      .club_terms = loss::club_terms<V>,
+      .focal_loss = loss::focal_loss<V>,
+  };
+}
 
 }  // namespace CSRO_SIMD_ABI
 }  // namespace csro::kernels::simd
