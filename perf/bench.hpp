@@ -55,6 +55,7 @@ void bench_peaks(Context& ctx);
 void finish_percentages(Context& ctx);
 void bench_kernels(Context& ctx);
 void bench_nets(Context& ctx);
+void check_nets(Context& ctx);       // after finish_percentages
 void bench_envs(Context& ctx);       // env steps/s of the Box2D robots beside raw b2World::Step
 void bench_csro_step(Context& ctx);  // bench_trainer.cpp
 void check_csro_step(Context& ctx);  // after finish_percentages

@@ -10,6 +10,7 @@
 #include "engine/core/thread_pool.hpp"
 #include "perf/bench.hpp"
 #include "perf/nets.hpp"
+#include "perf/peak.hpp"
 
 namespace csro::perf {
 
@@ -69,22 +70,14 @@ void settle() {
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
 }
 
-struct Target {
-  double limit = kNone;  // microseconds; kNone = no target
-  std::string text;
-};
-
-Target target_for(const std::string& key) {
-  if (key == "q_step_b256_t2") return {750.0, "<= 750 us"};
-  if (key == "q_step_b256_t1") return {1300.0, "<= 1300 us"};
-  if (key == "enc_step_n1024_t2") return {2000.0, "<= 2000 us"};
-  if (key == "policy_b1_forward") return {4.0, "<= 4 us"};
-  return {};
-}
-
-std::string met(double value, const Target& t) {
-  if (t.limit == kNone || value <= 0.0) return "";
-  return value <= t.limit ? "yes" : "NO";
+// issue 20's targets, shown beside each figure; check_nets judges them once the peaks are in
+std::string target_text(const std::string& key) {
+  if (key == "q_step_b256_t1") return ">= 70% of 1t peak";
+  if (key == "q_step_b256_t2") return ">= 1.7x 1t";
+  if (key == "enc_step_n1024_t2") return ">= 70% of 2t peak";
+  if (key == "policy_step_b256_t2") return ">= 1.6x 1t";
+  if (key == "policy_b1_forward") return "<= read floor + 1 us";
+  return "";
 }
 
 struct Row {
@@ -122,14 +115,12 @@ void record(Context& ctx, const std::string& key, const Row& r, double flops, in
   // prints the note under the table)
   std::string torch_ratio = ratio_or_dash(r.torch, r.ours);
   if (torch_ratio != "-" && !ctx.torch_ratio_note.empty()) torch_ratio += " *";
-  const Target t = target_for(key);
   const std::size_t row = ctx.net_table.row(
       {key, us_or_dash(r.ours), gflops, "-", us_or_dash(r.eigen), us_or_dash(r.torch),
-       ratio_or_dash(r.eigen, r.ours), torch_ratio, t.text, met(r.ours, t)});
+       ratio_or_dash(r.eigen, r.ours), torch_ratio, target_text(key), ""});
   if (r.ours > 0.0 && flops > 0.0)
     ctx.pending_pct.push_back(
         {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
-  if (t.limit != kNone) ctx.check_table.row({t.text, key, us_or_dash(r.ours), met(r.ours, t)});
 }
 
 template <class Runner>
@@ -163,8 +154,28 @@ void bench_step(Context& ctx, const NetShape& shape, int batch, const std::strin
   }
 }
 
+// The policy's parameter count: what a batch-1 forward must read at least once
+std::size_t param_floats(const NetShape& s) {
+  std::size_t n = 0;
+  for (int l = 0; l < s.layers(); ++l) {
+    const auto in = static_cast<std::size_t>(s.widths[static_cast<std::size_t>(l)]);
+    const auto out = static_cast<std::size_t>(s.widths[static_cast<std::size_t>(l) + 1]);
+    n += in * out + out;
+  }
+  return n;
+}
+
 void bench_act(Context& ctx) {
   const Problem p = make_problem(kPolicyNet, 1, 2);
+  if (selected(ctx.opt, "policy_b1_read_floor")) {
+    const std::size_t floats = param_floats(kPolicyNet);
+    const double floor = measure_read_floor_us(ctx.opt, kernels::active().variant, floats);
+    ctx.figures.set("policy_b1_read_floor_us", floor);
+    ctx.figures.set("policy_b1_read_floor_gbs", 4.0 * static_cast<double>(floats) / (floor * 1e3));
+    ctx.net_table.row({"policy_b1_read_floor", us_or_dash(floor), "-", "-", "-", "-", "-", "-",
+                       "reads " + fmt_num(4.0 * static_cast<double>(floats) / 1024.0, 0) + " KiB",
+                       ""});
+  }
   for (int threads : {1, 2}) {
     const std::string key = threads == 1 ? "policy_b1_forward" : "policy_b1_forward_t2";
     if (!selected(ctx.opt, key)) continue;
@@ -181,16 +192,21 @@ void bench_act(Context& ctx) {
 }
 
 // 2 threads against 1 on the same step, for each implementation measured
-void scaling(Context& ctx, const std::string& base, double target) {
+void scaling(Context& ctx, const std::string& base) {
   for (const std::string prefix : {"", "eigen_", "torch_"}) {
     const std::string k1 = prefix + base + "_t1_us", k2 = prefix + base + "_t2_us";
     if (!ctx.figures.has(k1) || !ctx.figures.has(k2)) continue;
-    const double x = ctx.figures.get(k1) / ctx.figures.get(k2);
-    ctx.figures.set(prefix + base + "_scaling_x", x);
-    if (prefix.empty() && target > 0.0)
-      ctx.check_table.row({">= " + fmt_num(target, 1) + "x (2t vs 1t)", base + "_scaling",
-                           fmt_num(x, 2) + "x", x >= target ? "yes" : "NO"});
+    ctx.figures.set(prefix + base + "_scaling_x", ctx.figures.get(k1) / ctx.figures.get(k2));
   }
+}
+
+// one row of the check table: figure `key` against `bound` (at least, or at most)
+void check(Context& ctx, const std::string& what, const std::string& key, double bound,
+           bool at_least, const std::string& unit) {
+  if (!ctx.figures.has(key)) return;
+  const double v = ctx.figures.get(key);
+  const bool met = at_least ? v >= bound : v <= bound;
+  ctx.check_table.row({what, key, fmt_num(v, 2) + unit, met ? "yes" : "NO"});
 }
 
 }  // namespace
@@ -201,10 +217,19 @@ void bench_nets(Context& ctx) {
   bench_step(ctx, kPolicyNet, 256, "policy_step_b256");
   bench_step(ctx, kEncoderNet, 1024, "enc_step_n1024");
   bench_act(ctx);
-  scaling(ctx, "q_step_b256", 0.0);
-  scaling(ctx, "q_step_b4096", 1.7);
-  scaling(ctx, "enc_step_n1024", 0.0);
-  scaling(ctx, "policy_step_b256", 0.0);
+  for (const char* base : {"q_step_b256", "q_step_b4096", "enc_step_n1024", "policy_step_b256"})
+    scaling(ctx, base);
+}
+
+void check_nets(Context& ctx) {
+  check(ctx, ">= 70% of 1t FMA peak", "q_step_b256_t1_pct_peak", 70.0, true, "%");
+  check(ctx, ">= 1.7x (2t vs 1t)", "q_step_b256_scaling_x", 1.7, true, "x");
+  check(ctx, ">= 70% of 2t FMA peak", "enc_step_n1024_t2_pct_peak", 70.0, true, "%");
+  check(ctx, ">= 1.6x (2t vs 1t)", "policy_step_b256_scaling_x", 1.6, true, "x");
+  if (!ctx.figures.has("policy_b1_read_floor_us")) return;
+  const double floor = ctx.figures.get("policy_b1_read_floor_us");
+  check(ctx, "<= read floor + 1 us (" + fmt_num(floor, 2) + " + 1)", "policy_b1_forward_us",
+        floor + 1.0, false, " us");
 }
 
 }  // namespace csro::perf

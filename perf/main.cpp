@@ -147,6 +147,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "fma peaks again...\n");
   bench_peaks(ctx);
   finish_percentages(ctx);
+  check_nets(ctx);
   check_csro_step(ctx);
 
   auto show = [&](const Table& t) { return ctx.opt.markdown ? t.markdown() : t.str(); };

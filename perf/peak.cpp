@@ -1,7 +1,9 @@
 #include "perf/peak.hpp"
 
 #include <atomic>
+#include <cstddef>
 #include <thread>
+#include <vector>
 
 namespace csro::perf {
 namespace {
@@ -54,6 +56,33 @@ Peak measure_peak(const Options& opt, kernels::Variant v) {
   });
   p.gflops_t2 = 2.0 * flops / (t2.median_us * 1e3);
   return p;
+}
+
+double measure_read_floor_us(const Options& opt, kernels::Variant v, std::size_t floats) {
+  if (!kernels::available(v)) return 0.0;
+  float (*read)(const float*, std::size_t) noexcept = nullptr;
+  switch (v) {
+    case kernels::Variant::ref:
+      read = read_sum_scalar;
+      break;
+#if defined(CSRO_HAVE_AVX2)
+    case kernels::Variant::avx2:
+      read = read_sum_avx2;
+      break;
+#endif
+#if defined(CSRO_HAVE_AVX512)
+    case kernels::Variant::avx512:
+      read = read_sum_avx512;
+      break;
+#endif
+    default:
+      return 0.0;
+  }
+  const std::size_t n = (floats + 127) / 128 * 128;
+  std::vector<float> buffer(n, 1e-3f);
+  g_sink.store(read(buffer.data(), n), std::memory_order_relaxed);  // warm
+  return measure(opt, [&] { g_sink.store(read(buffer.data(), n), std::memory_order_relaxed); })
+      .median_us;
 }
 
 }  // namespace csro::perf

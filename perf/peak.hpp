@@ -5,6 +5,7 @@
 // the reference kernels are compiled (no -mfma), the ceiling the ref variant can reach.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "kernels/kernels.hpp"
@@ -29,5 +30,16 @@ struct Peak {
 
 // Measures the peak of a kernel variant's ISA with 1 and 2 threads; zeros when unavailable.
 Peak measure_peak(const Options& opt, kernels::Variant v);
+
+// The read floor: each sums n floats (n a multiple of 128) with the ISA's widest loads and
+// independent accumulators, so it runs at the bandwidth of the cache level the buffer sits in.
+float read_sum_scalar(const float* x, std::size_t n) noexcept;
+float read_sum_avx2(const float* x, std::size_t n) noexcept;
+float read_sum_avx512(const float* x, std::size_t n) noexcept;
+
+// Microseconds (median) to read `floats` floats once on one thread with variant v's ISA, the
+// buffer warm (read just before); the floor of any kernel that must read them all. 0 when v is
+// unavailable.
+double measure_read_floor_us(const Options& opt, kernels::Variant v, std::size_t floats);
 
 }  // namespace csro::perf

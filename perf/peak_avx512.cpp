@@ -1,4 +1,5 @@
-// AVX-512 chains: 12 independent zmm accumulators.
+// AVX-512 chains: 12 independent zmm accumulators; and the AVX-512 read floor.
+#include <cstddef>
 #include <immintrin.h>
 
 #include "perf/peak.hpp"
@@ -17,6 +18,22 @@ float fma_chains_avx512(std::int64_t iters) noexcept {
   __m512 s = acc[0];
   for (int k = 1; k < kPeakChains; ++k) s = _mm512_add_ps(s, acc[k]);
   // (a store, not _mm512_reduce_add_ps, which trips GCC 12's -Wuninitialized, PR 105593)
+  alignas(64) float out[16];
+  _mm512_store_ps(out, s);
+  return out[0] + out[15];
+}
+
+// Reads n floats (n a multiple of 128) with 8 independent zmm sums: the fastest a kernel can
+// stream a warm buffer, the floor of a batch-1 forward that must read every weight once.
+float read_sum_avx512(const float* x, std::size_t n) noexcept {
+  __m512 acc[8];
+  for (__m512& a : acc) a = _mm512_setzero_ps();
+  for (std::size_t i = 0; i < n; i += 128) {
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; ++k) acc[k] = _mm512_add_ps(acc[k], _mm512_loadu_ps(x + i + 16 * k));
+  }
+  __m512 s = acc[0];
+  for (int k = 1; k < 8; ++k) s = _mm512_add_ps(s, acc[k]);
   alignas(64) float out[16];
   _mm512_store_ps(out, s);
   return out[0] + out[15];

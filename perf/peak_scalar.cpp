@@ -1,5 +1,7 @@
-// Scalar FMA chains, compiled like kernels/ref (no ISA flags): std::fma is what ref can use.
+// Scalar FMA chains, compiled like kernels/ref (no ISA flags): std::fma is what ref can use; and
+// the scalar read floor.
 #include <cmath>
+#include <cstddef>
 
 #include "perf/peak.hpp"
 
@@ -18,6 +20,18 @@ float fma_chains_scalar(std::int64_t iters) noexcept {
   }
   float s = 0.0f;
   for (int k = 0; k < kPeakChains; ++k) s += acc[k];
+  return s;
+}
+
+// Reads n floats with 8 independent sums, compiled like kernels/ref: the ref variant's read floor.
+float read_sum_scalar(const float* x, std::size_t n) noexcept {
+  float acc[8] = {};
+  for (std::size_t i = 0; i < n; i += 8) {
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; ++k) acc[k] += x[i + k];
+  }
+  float s = 0.0f;
+  for (float a : acc) s += a;
   return s;
 }
 
