@@ -1,9 +1,9 @@
 # One doctest executable; each TEST_SUITE becomes a CTest label (unit, property, integration,
 # golden, slow), so `ctest -L property` or `ctest -LE slow` select by kind. `slow`, by
 # `* doctest::test_suite("slow")`: the tests that repeat whole pipelines (kill-and-resume series,
-# a quick config on 1 and 2 threads, whole sweeps); a few seconds each natively, minutes each
-# under ASan, whose CI step leaves them out (the golden, end-to-end and bad-input runs still put
-# every pipeline under ASan once).
+# a quick config or a collection on 1 and 2 threads, whole sweeps); a few seconds each natively,
+# minutes each under ASan, whose CI step leaves them out (the golden, end-to-end and bad-input
+# runs still put every pipeline under ASan once).
 find_package(doctest REQUIRED)
 
 file(GLOB_RECURSE CSRO_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)

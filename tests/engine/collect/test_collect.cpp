@@ -139,7 +139,10 @@ TEST_SUITE("integration") {
     CHECK_NOTHROW(agent.load(ck));
   }
 
-  TEST_CASE("collect: same bytes for 1 and 2 threads and resume skips finished tasks") {
+  // slow: three collections (1 thread, 2 threads, a resume); the other collect tests put the
+  // collection under ASan once
+  TEST_CASE("collect: same bytes for 1 and 2 threads and resume skips finished tasks" *
+            doctest::test_suite("slow")) {
     csro::test::TempDir a("collect-det-a"), b("collect-det-b");
     const csro::config::Config cfg = tiny();
     {
