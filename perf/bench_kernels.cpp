@@ -114,6 +114,10 @@ std::vector<Case> make_cases(Buffers& buf) {
   fwd(256, 46, 256, Act::relu);
   fwd(256, 256, 1, Act::identity);
   fwd(1, 256, 256, Act::relu);
+  // the same 256 KiB of weights as one strip and as two: a 1-row product narrower than a row of B
+  // reads B in strips, one row apart (the batch-1 forward's cost on AVX2, perf/README.md)
+  fwd(1, 1024, 64, Act::relu);
+  fwd(1, 512, 128, Act::relu);
   bwdw(256, 256, 256);
   bwdw(4096, 256, 256);
   bwdd(256, 256, 256);

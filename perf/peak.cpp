@@ -1,9 +1,11 @@
 #include "perf/peak.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdlib>
+#include <memory>
 #include <thread>
-#include <vector>
 
 namespace csro::perf {
 namespace {
@@ -79,10 +81,16 @@ double measure_read_floor_us(const Options& opt, kernels::Variant v, std::size_t
       return 0.0;
   }
   const std::size_t n = (floats + 127) / 128 * 128;
-  std::vector<float> buffer(n, 1e-3f);
-  g_sink.store(read(buffer.data(), n), std::memory_order_relaxed);  // warm
-  return measure(opt, [&] { g_sink.store(read(buffer.data(), n), std::memory_order_relaxed); })
-      .median_us;
+  // 64-byte aligned, as the arena holds the weights: from a vector's 16-byte alignment every
+  // zmm load (and every other ymm load) splits two cache lines, and the floor moved by 1.5x with
+  // where malloc put it
+  std::unique_ptr<float, decltype(&std::free)> buffer(
+      static_cast<float*>(std::aligned_alloc(64, n * sizeof(float))), &std::free);
+  if (!buffer) return 0.0;
+  std::fill(buffer.get(), buffer.get() + n, 1e-3f);
+  const float* x = buffer.get();
+  g_sink.store(read(x, n), std::memory_order_relaxed);  // warm
+  return measure(opt, [&] { g_sink.store(read(x, n), std::memory_order_relaxed); }).median_us;
 }
 
 }  // namespace csro::perf
