@@ -23,7 +23,7 @@ struct Context {
   Table peak_table{{"fma peak", "isa", "1 thread GFLOP/s", "2 threads GFLOP/s", "2t / 1t"}};
   Table kernel_table{{"kernel", "variant", "median us", "GFLOP/s", "% peak(1t)", "Melem/s"}};
   Table net_table{{"benchmark", "ours us", "ours GFLOP/s", "% peak", "eigen us", "torch us",
-                   "eigen/ours", "torch/ours", "target", "met"}};
+                   "eigen/ours", "torch/ours", "target"}};
   Table check_table{{"target", "figure", "value", "met"}};
   Table profile_table{{"workload (bench_profile.cpp)", "counters off us", "counters on us",
                        "overhead %", "timed calls", "ns per timed call"}};

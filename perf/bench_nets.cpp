@@ -70,13 +70,29 @@ void settle() {
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
 }
 
-// issue 20's targets, shown beside each figure; check_nets judges them once the peaks are in
-std::string target_text(const std::string& key) {
-  if (key == "q_step_b256_t1") return ">= 70% of 1t peak";
-  if (key == "q_step_b256_t2") return ">= 1.7x 1t";
-  if (key == "enc_step_n1024_t2") return ">= 70% of 2t peak";
-  if (key == "policy_step_b256_t2") return ">= 1.6x 1t";
-  if (key == "policy_b1_forward") return "<= read floor + 1 us";
+// issue 20's targets: shown beside the net table's row, judged by check_nets once the peaks
+// (and so the % of peak) are in
+struct NetTarget {
+  const char* row;     // the net table row it stands beside
+  const char* text;    // what the target says
+  const char* figure;  // the figure it judges
+  double bound;        // at least (at_least) or at most; plus `base`'s value when given
+  bool at_least;
+  const char* unit;
+  const char* base = nullptr;  // a figure measured in the same run (the batch-1 read floor)
+};
+constexpr NetTarget kNetTargets[] = {
+    {"q_step_b256_t1", ">= 70% of 1t FMA peak", "q_step_b256_t1_pct_peak", 70.0, true, "%"},
+    {"q_step_b256_t2", ">= 1.7x (2t vs 1t)", "q_step_b256_scaling_x", 1.7, true, "x"},
+    {"enc_step_n1024_t2", ">= 70% of 2t FMA peak", "enc_step_n1024_t2_pct_peak", 70.0, true, "%"},
+    {"policy_step_b256_t2", ">= 1.6x (2t vs 1t)", "policy_step_b256_scaling_x", 1.6, true, "x"},
+    {"policy_b1_forward", "<= read floor + 1 us", "policy_b1_forward_us", 1.0, false, " us",
+     "policy_b1_read_floor_us"},
+};
+
+std::string target_text(const std::string& row) {
+  for (const NetTarget& t : kNetTargets)
+    if (row == t.row) return t.text;
   return "";
 }
 
@@ -117,7 +133,7 @@ void record(Context& ctx, const std::string& key, const Row& r, double flops, in
   if (torch_ratio != "-" && !ctx.torch_ratio_note.empty()) torch_ratio += " *";
   const std::size_t row = ctx.net_table.row(
       {key, us_or_dash(r.ours), gflops, "-", us_or_dash(r.eigen), us_or_dash(r.torch),
-       ratio_or_dash(r.eigen, r.ours), torch_ratio, target_text(key), ""});
+       ratio_or_dash(r.eigen, r.ours), torch_ratio, target_text(key)});
   if (r.ours > 0.0 && flops > 0.0)
     ctx.pending_pct.push_back(
         {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
@@ -173,8 +189,7 @@ void bench_act(Context& ctx) {
     ctx.figures.set("policy_b1_read_floor_us", floor);
     ctx.figures.set("policy_b1_read_floor_gbs", 4.0 * static_cast<double>(floats) / (floor * 1e3));
     ctx.net_table.row({"policy_b1_read_floor", us_or_dash(floor), "-", "-", "-", "-", "-", "-",
-                       "reads " + fmt_num(4.0 * static_cast<double>(floats) / 1024.0, 0) + " KiB",
-                       ""});
+                       "reads " + fmt_num(4.0 * static_cast<double>(floats) / 1024.0, 0) + " KiB"});
   }
   for (int threads : {1, 2}) {
     const std::string key = threads == 1 ? "policy_b1_forward" : "policy_b1_forward_t2";
@@ -200,15 +215,6 @@ void scaling(Context& ctx, const std::string& base) {
   }
 }
 
-// one row of the check table: figure `key` against `bound` (at least, or at most)
-void check(Context& ctx, const std::string& what, const std::string& key, double bound,
-           bool at_least, const std::string& unit) {
-  if (!ctx.figures.has(key)) return;
-  const double v = ctx.figures.get(key);
-  const bool met = at_least ? v >= bound : v <= bound;
-  ctx.check_table.row({what, key, fmt_num(v, 2) + unit, met ? "yes" : "NO"});
-}
-
 }  // namespace
 
 void bench_nets(Context& ctx) {
@@ -222,14 +228,20 @@ void bench_nets(Context& ctx) {
 }
 
 void check_nets(Context& ctx) {
-  check(ctx, ">= 70% of 1t FMA peak", "q_step_b256_t1_pct_peak", 70.0, true, "%");
-  check(ctx, ">= 1.7x (2t vs 1t)", "q_step_b256_scaling_x", 1.7, true, "x");
-  check(ctx, ">= 70% of 2t FMA peak", "enc_step_n1024_t2_pct_peak", 70.0, true, "%");
-  check(ctx, ">= 1.6x (2t vs 1t)", "policy_step_b256_scaling_x", 1.6, true, "x");
-  if (!ctx.figures.has("policy_b1_read_floor_us")) return;
-  const double floor = ctx.figures.get("policy_b1_read_floor_us");
-  check(ctx, "<= read floor + 1 us (" + fmt_num(floor, 2) + " + 1)", "policy_b1_forward_us",
-        floor + 1.0, false, " us");
+  for (const NetTarget& t : kNetTargets) {
+    if (!ctx.figures.has(t.figure)) continue;
+    double bound = t.bound;
+    std::string what = t.text;
+    if (t.base) {
+      if (!ctx.figures.has(t.base)) continue;
+      const double base = ctx.figures.get(t.base);
+      bound += base;
+      what += " (" + fmt_num(base, 2) + " + " + fmt_num(t.bound, 0) + ")";
+    }
+    const double v = ctx.figures.get(t.figure);
+    const bool met = t.at_least ? v >= bound : v <= bound;
+    ctx.check_table.row({what, t.figure, fmt_num(v, 2) + t.unit, met ? "yes" : "NO"});
+  }
 }
 
 }  // namespace csro::perf

@@ -131,7 +131,7 @@ void bench_csro_step_at(Context& ctx, const std::string& base, int N, int B,
     ctx.figures.set(key + "_gflops", gflops);
     const std::size_t row =
         ctx.net_table.row({key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-",
-                           "-", threads == 2 ? target_text : "", ""});
+                           "-", threads == 2 ? target_text : ""});
     ctx.pending_pct.push_back(
         {key + "_gflops", kernels::active().variant, threads, &ctx.net_table, row, 3});
   }
@@ -184,7 +184,7 @@ void bench_sac_update(Context& ctx) {
   ctx.figures.set(key + "_gflops", gflops);
   ctx.figures.set("sac_update_h1024_b1024_gflop", flops * 1e-9);
   const std::size_t row = ctx.net_table.row(
-      {key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-", "-", "", ""});
+      {key, fmt_num(t.median_us, 0), fmt_num(gflops, 1), "-", "-", "-", "-", "-", ""});
   ctx.pending_pct.push_back(
       {key + "_gflops", kernels::active().variant, 1, &ctx.net_table, row, 3});
 }

@@ -10,22 +10,24 @@
 namespace csro::perf {
 namespace {
 
+// one ISA's FMA chains and its read floor loop
 struct Loop {
   float (*fn)(std::int64_t) noexcept = nullptr;
   double flops_per_iter = 0.0;
+  float (*read)(const float*, std::size_t) noexcept = nullptr;
 };
 
 Loop loop_for(kernels::Variant v) {
   switch (v) {
     case kernels::Variant::ref:
-      return {fma_chains_scalar, kFlopsPerIterScalar};
+      return {fma_chains_scalar, kFlopsPerIterScalar, read_sum_scalar};
 #if defined(CSRO_HAVE_AVX2)
     case kernels::Variant::avx2:
-      return {fma_chains_avx2, kFlopsPerIterAvx2};
+      return {fma_chains_avx2, kFlopsPerIterAvx2, read_sum_avx2};
 #endif
 #if defined(CSRO_HAVE_AVX512)
     case kernels::Variant::avx512:
-      return {fma_chains_avx512, kFlopsPerIterAvx512};
+      return {fma_chains_avx512, kFlopsPerIterAvx512, read_sum_avx512};
 #endif
     default:
       return {};
@@ -62,24 +64,8 @@ Peak measure_peak(const Options& opt, kernels::Variant v) {
 
 double measure_read_floor_us(const Options& opt, kernels::Variant v, std::size_t floats) {
   if (!kernels::available(v)) return 0.0;
-  float (*read)(const float*, std::size_t) noexcept = nullptr;
-  switch (v) {
-    case kernels::Variant::ref:
-      read = read_sum_scalar;
-      break;
-#if defined(CSRO_HAVE_AVX2)
-    case kernels::Variant::avx2:
-      read = read_sum_avx2;
-      break;
-#endif
-#if defined(CSRO_HAVE_AVX512)
-    case kernels::Variant::avx512:
-      read = read_sum_avx512;
-      break;
-#endif
-    default:
-      return 0.0;
-  }
+  const auto read = loop_for(v).read;
+  if (!read) return 0.0;
   const std::size_t n = (floats + 127) / 128 * 128;
   // 64-byte aligned, as the arena holds the weights: from a vector's 16-byte alignment every
   // zmm load (and every other ymm load) splits two cache lines, and the floor moved by 1.5x with

@@ -23,7 +23,6 @@ string(REPLACE ";" "${semicolon}" xml "${xml}")
 string(REGEX MATCHALL "<TestCase name=\"[^\"]*\" testsuite=\"[^\"]*\"" cases "${xml}")
 
 set(script "")
-set(count 0)
 foreach(case IN LISTS cases)
   string(REGEX REPLACE "^<TestCase name=\"([^\"]*)\".*" "\\1" name "${case}")
   string(REGEX REPLACE ".* testsuite=\"([^\"]*)\"$" "\\1" suite "${case}")
@@ -46,10 +45,9 @@ foreach(case IN LISTS cases)
     " LABELS [==[${suite}]==]"
     # a filter that matched no case would exit 0 having run nothing: fail it instead
     " FAIL_REGULAR_EXPRESSION [==[\\[doctest\\] test cases: *0 \\|]==])\n")
-  math(EXPR count "${count} + 1")
 endforeach()
 
-if(count EQUAL 0)
+if(NOT cases)
   message(FATAL_ERROR "${TEST_EXECUTABLE} listed no test cases:\n${xml}")
 endif()
 file(WRITE "${CTEST_FILE}.tmp" "${script}")

@@ -49,7 +49,7 @@ std::map<std::string, std::int64_t> calls_of(const csro::report::RunProfile& p) 
 TEST_SUITE("integration") {
   // slow (tests/CMakeLists.txt): three whole runs; under ASan every run's profile.json is still
   // written by the end-to-end test's runs
-  TEST_CASE("profile: a tiny run writes profile.json - csro report shows it - the bytes stay" *
+  TEST_CASE("profile: a tiny run writes profile.json, csro report shows it, the bytes stay" *
             doctest::test_suite("slow")) {
     const fs::path two = scratch("profile-t2"), one = scratch("profile-t1"),
                    off = scratch("profile-off");

@@ -72,8 +72,8 @@ void check_same_run(const fs::path& in_sweep, const fs::path& alone) {
 
 TEST_SUITE("integration") {
   TEST_CASE(
-      "sweep --grid: each grid point equals the same run alone - names its directory and "
-      "columns - resumes - and makes a cartesian product" *
+      "sweep --grid: each grid point equals the same run alone, names its directory and "
+      "columns, resumes, and makes a cartesian product" *
       doctest::test_suite("slow")) {
     const fs::path root = scratch("grid-sweep");
     const std::string grid = "--grid algo.club_loss_weight=5,100";
