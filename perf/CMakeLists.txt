@@ -9,7 +9,7 @@ find_package(OpenMP QUIET COMPONENTS CXX)
 
 add_executable(csro_bench
   main.cpp harness.cpp machine.cpp peak.cpp peak_scalar.cpp bench_kernels.cpp bench_nets.cpp
-  bench_trainer.cpp ours_nets.cpp eigen_nets.cpp bench_envs.cpp bench_profile.cpp)
+  bench_trainer.cpp ours_nets.cpp eigen_nets.cpp bench_envs.cpp bench_physics.cpp bench_profile.cpp)
 csro_target_defaults(csro_bench)
 target_link_libraries(csro_bench PRIVATE csro_engine csro_envs nlohmann_json::nlohmann_json Threads::Threads
   ${CMAKE_DL_LIBS})  # machine.cpp asks the dynamic linker which BLAS provides sgemm_ (dlsym, dladdr)

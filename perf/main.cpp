@@ -142,6 +142,8 @@ int main(int argc, char** argv) {
   bench_csro_step(ctx);
   std::fprintf(stderr, "envs...\n");
   bench_envs(ctx);
+  std::fprintf(stderr, "physics settings...\n");
+  bench_physics(ctx);
   std::fprintf(stderr, "profiling counters...\n");
   bench_profile(ctx);
   std::fprintf(stderr, "fma peaks again...\n");

@@ -14,6 +14,7 @@
 #include "envs/box2d/half_cheetah_vel.hpp"
 #include "envs/box2d/hopper_rand_params.hpp"
 #include "envs/box2d/walker_rand_params.hpp"
+#include "envs/planar/joint_traces.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 // Box2D takes all its heap through b2Alloc_Default (libbox2d calls it through the PLT, and it is
@@ -73,28 +74,6 @@ State nominal_state(const ModelSpec& m) {
   State q{};
   q[1] = m.bodies[0].origin_z - m.root_z_ref;
   return q;
-}
-
-// q of `joint` after env steps 1, 2, 5, 10 with the torso welded, no contacts and ctrl u on
-// that joint only (spec 4.6).
-std::array<float, 4> joint_response(const ModelSpec& m, int joint, float u) {
-  RobotOptions opt;
-  opt.fixed_root = true;
-  opt.contacts = false;
-  PlanarRobot robot(m, opt);
-  std::array<float, kMaxDofs> qpos = nominal_state<std::array<float, kMaxDofs>>(m), qvel{};
-  const auto n = static_cast<std::size_t>(m.dof_count());
-  robot.set_state({qpos.data(), n}, {qvel.data(), n});
-  std::array<float, kMaxJoints> ctrl{};
-  ctrl[static_cast<std::size_t>(joint)] = u;
-  std::array<float, 4> out{};
-  std::size_t k = 0;
-  for (int t = 1; t <= 10; ++t) {
-    robot.step(ctrl);
-    robot.get_state({qpos.data(), n}, {qvel.data(), n});
-    if (t == 1 || t == 2 || t == 5 || t == 10) out[k++] = qpos[static_cast<std::size_t>(3 + joint)];
-  }
-  return out;
 }
 
 }  // namespace
@@ -197,32 +176,21 @@ TEST_SUITE("unit") {
     // its limit, cannot flex the few mrad MuJoCo's soft limit allows in step 1, so the walker
     // thigh starts slower (-0.0017 vs -0.0029). Limited entries are checked against the limit.
     constexpr float kFootLimit = 45.0f * 3.14159265f / 180.0f;
-    struct Row {
-      const ModelSpec* model;
-      int joint;
-      float u;
-      std::array<float, 4> mujoco;
-      std::array<bool, 4> at_limit;
-    };
-    const Row rows[] = {
-        {&kCheetah, 0, 0.5f, {0.1261f, 0.2675f, 0.2694f, 0.2553f}, {}},
-        {&kCheetah, 3, -0.5f, {-0.1573f, -0.3519f, -0.3707f, -0.3344f}, {}},
-        {&kHopper, 0, -0.5f, {-0.0020f, -0.0072f, -0.0430f, -0.1677f}, {}},
-        {&kHopper, 2, 0.5f, {0.0110f, 0.0438f, 0.2697f, 0.8583f}, {false, false, false, true}},
-        {&kWalker, 0, -0.5f, {-0.0029f, -0.0075f, -0.0359f, -0.1288f}, {}},
-        {&kWalker, 2, 0.5f, {0.0955f, 0.3704f, 1.0189f, 0.8156f}, {false, false, true, true}},
-    };
-    for (const Row& r : rows) {
+    // which entries rest on a hinge limit, per row of kJointTraces
+    constexpr std::array<std::array<bool, 4>, kJointTraces.size()> kAtLimit{
+        {{}, {}, {}, {false, false, false, true}, {}, {false, false, true, true}}};
+    for (std::size_t i = 0; i < kJointTraces.size(); ++i) {
+      const JointTrace& r = kJointTraces[i];
       CAPTURE(r.model->name);
       CAPTURE(r.joint);
-      const std::array<float, 4> q = joint_response(*r.model, r.joint, r.u);
+      const std::array<float, 4> q = joint_response<PlanarRobot>(r);
       for (std::size_t k = 0; k < 4; ++k) {
         CAPTURE(k);
         CAPTURE(q[k]);
-        if (r.at_limit[k]) {
+        if (kAtLimit[i][k]) {
           CHECK(std::abs(q[k] - kFootLimit) < 0.03f);
         } else {
-          const int n = k == 0 ? 1 : k == 1 ? 2 : k == 2 ? 5 : 10;
+          const int n = kTraceSteps[k];
           const float lead = 1.0f / static_cast<float>(n * r.model->substeps);
           const bool soft_knee = r.model == &kWalker && r.joint == 0 && k == 0;
           const float tol = soft_knee ? 0.0015f : (lead + 0.05f) * std::abs(r.mujoco[k]) + 0.002f;

@@ -16,6 +16,7 @@
 #include "envs/box2d/hopper_rand_params.hpp"
 #include "envs/box2d/walker_rand_params.hpp"
 #include "envs/ode/planar_envs.hpp"
+#include "envs/planar/joint_traces.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace {
@@ -63,28 +64,6 @@ std::array<float, kMaxDofs> nominal_state(const ModelSpec& m) {
   std::array<float, kMaxDofs> q{};
   q[1] = m.bodies[0].origin_z - m.root_z_ref;
   return q;
-}
-
-// q of `joint` after env steps 1, 2, 5, 10 with the torso welded, no contacts and ctrl u on
-// that joint only (spec 4.6).
-std::array<float, 4> joint_response(const ModelSpec& m, int joint, float u) {
-  RobotOptions opt;
-  opt.fixed_root = true;
-  opt.contacts = false;
-  PlanarRobot robot(m, opt);
-  std::array<float, kMaxDofs> qpos = nominal_state(m), qvel{};
-  const auto n = static_cast<std::size_t>(m.dof_count());
-  robot.set_state({qpos.data(), n}, {qvel.data(), n});
-  std::array<float, kMaxJoints> ctrl{};
-  ctrl[static_cast<std::size_t>(joint)] = u;
-  std::array<float, 4> out{};
-  std::size_t k = 0;
-  for (int t = 1; t <= 10; ++t) {
-    robot.step({ctrl.data(), static_cast<std::size_t>(m.joint_count())});
-    robot.get_state({qpos.data(), n}, {qvel.data(), n});
-    if (t == 1 || t == 2 || t == 5 || t == 10) out[k++] = qpos[static_cast<std::size_t>(3 + joint)];
-  }
-  return out;
 }
 
 // ODE's heap (dAlloc/dRealloc) counted through its own allocator hooks, which operator new
@@ -189,46 +168,25 @@ TEST_SUITE("unit") {
     // rests past 45 deg as MuJoCo's does (0.841 vs 0.858, within 0.03); the walker foot overruns
     // further and longer (1.100 / 1.070 vs 1.019 / 0.816): check it is past the stop but held.
     constexpr float kFootLimit = 45.0f * 3.14159265f / 180.0f;
-    struct Row {
-      const ModelSpec* model;
-      int joint;
-      float u;
-      std::array<float, 4> mujoco;
-      std::array<bool, 4> at_limit;
-      float rel;
-    };
-    const Row rows[] = {
-        {&kCheetah, 0, 0.5f, {0.1261f, 0.2675f, 0.2694f, 0.2553f}, {}, 0.25f},
-        {&kCheetah, 3, -0.5f, {-0.1573f, -0.3519f, -0.3707f, -0.3344f}, {}, 0.25f},
-        {&kHopper, 0, -0.5f, {-0.0020f, -0.0072f, -0.0430f, -0.1677f}, {}, 0.25f},
-        {&kHopper,
-         2,
-         0.5f,
-         {0.0110f, 0.0438f, 0.2697f, 0.8583f},
-         {false, false, false, true},
-         0.5f},
-        {&kWalker, 0, -0.5f, {-0.0029f, -0.0075f, -0.0359f, -0.1288f}, {}, 0.25f},
-        {&kWalker,
-         2,
-         0.5f,
-         {0.0955f, 0.3704f, 1.0189f, 0.8156f},
-         {false, false, true, true},
-         0.25f},
-    };
-    for (const Row& r : rows) {
+    // per row of kJointTraces: which entries rest on a hinge limit, and the relative tolerance
+    constexpr std::array<std::array<bool, 4>, kJointTraces.size()> kAtLimit{
+        {{}, {}, {}, {false, false, false, true}, {}, {false, false, true, true}}};
+    constexpr std::array<float, kJointTraces.size()> kRel{0.25f, 0.25f, 0.25f, 0.5f, 0.25f, 0.25f};
+    for (std::size_t i = 0; i < kJointTraces.size(); ++i) {
+      const JointTrace& r = kJointTraces[i];
       CAPTURE(r.model->name);
       CAPTURE(r.joint);
-      const std::array<float, 4> q = joint_response(*r.model, r.joint, r.u);
+      const std::array<float, 4> q = joint_response<PlanarRobot>(r);
       for (std::size_t k = 0; k < 4; ++k) {
         CAPTURE(k);
         CAPTURE(q[k]);
-        if (r.at_limit[k] && r.model == &kHopper) {
+        if (kAtLimit[i][k] && r.model == &kHopper) {
           CHECK(std::abs(q[k] - r.mujoco[k]) < 0.03f);
-        } else if (r.at_limit[k]) {
+        } else if (kAtLimit[i][k]) {
           CHECK(q[k] > kFootLimit);
           CHECK(q[k] < 1.15f);
         } else {
-          CHECK(std::abs(q[k] - r.mujoco[k]) <= r.rel * std::abs(r.mujoco[k]) + 0.002f);
+          CHECK(std::abs(q[k] - r.mujoco[k]) <= kRel[i] * std::abs(r.mujoco[k]) + 0.002f);
         }
       }
     }
