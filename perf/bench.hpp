@@ -57,7 +57,7 @@ void bench_kernels(Context& ctx);
 void bench_nets(Context& ctx);
 void check_nets(Context& ctx);       // after finish_percentages
 void bench_envs(Context& ctx);       // env steps/s of the Box2D robots beside raw b2World::Step
-void bench_physics(Context& ctx);    // the cheetah's speed against fidelity (bench_physics.cpp)
+void bench_physics(Context& ctx);    // speed against fidelity where env targets are missed
 void bench_csro_step(Context& ctx);  // bench_trainer.cpp
 void check_csro_step(Context& ctx);  // after finish_percentages
 void bench_profile(Context& ctx);    // the profiling counters on and off (bench_profile.cpp)

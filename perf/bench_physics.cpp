@@ -1,9 +1,11 @@
-// What issue 20's env targets would cost in fidelity: the planar cheetah's physics (a control
-// period, random actions) on ODE at fewer sub-steps and on Box2D at fewer solver iterations or
-// with the armature lumped, each as a ratio to MuJoCo 2.2.2's rate on the same robot in this run,
-// beside two fidelity figures: the worst relative error of the cheetah's two welded-torso joint
-// traces (envs/planar/joint_traces.hpp, spec 4.6) and the largest hinge anchor gap over a
-// random-action run. The defaults are the first row of each backend; nothing here changes them.
+// What issue 20's env targets would cost in fidelity, for the robots that miss them at their
+// defaults. The planar cheetah's physics (a control period, random actions) on ODE at fewer
+// sub-steps and on Box2D at fewer solver iterations or with the armature lumped, beside the worst
+// relative error of its two welded-torso joint traces (envs/planar/joint_traces.hpp, spec 4.6)
+// and the largest hinge anchor gap over a random-action run; and the ODE ant and humanoid envs at
+// fewer sub-steps, beside the deviation of their joint traces (envs/ode/joint_traces_3d.hpp) and
+// the humanoid's zero-action fall step (spec 4.5). Each rate is a ratio to MuJoCo 2.2.2's on the
+// same robot in this run. The defaults are the first row of each robot; nothing here changes them.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,17 +15,22 @@
 
 #include "engine/core/rng.hpp"
 #include "envs/box2d/planar_robot.hpp"
+#include "envs/ode/ant_goal.hpp"
+#include "envs/ode/humanoid_dir.hpp"
+#include "envs/ode/joint_traces_3d.hpp"
 #include "envs/ode/planar_robot.hpp"
 #include "envs/planar/joint_traces.hpp"
 #include "perf/bench.hpp"
 #if CSRO_HAVE_MUJOCO
+#include "envs/mujoco/ant_goal.hpp"
+#include "envs/mujoco/humanoid_dir.hpp"
 #include "envs/mujoco/robots.hpp"
 #endif
 
 namespace csro::perf {
 namespace {
 
-constexpr int kEpisode = 200;   // control periods from qpos0, as the cheetah env's episodes
+constexpr int kEpisode = 200;    // control periods from qpos0, as the cheetah env's episodes
 constexpr int kGapSteps = 4000;  // the untimed run that measures the anchor gap
 
 struct Variant {
@@ -92,21 +99,113 @@ Variant measure_variant(const Options& opt, std::string name, std::string settin
   return v;
 }
 
-}  // namespace
+float uniform01(void* state) {
+  return static_cast<Rng*>(state)->uniform();
+}
 
-void bench_physics(Context& ctx) {
-  const std::string key = "physics_cheetah";
-  if (!selected(ctx.opt, key)) return;
-  std::fprintf(stderr, "  %s\n", key.c_str());
+// env steps per second of E on random actions, a reset when an episode ends (as bench_envs.cpp)
+template <class E>
+double env_rate(const Options& opt, E& env) {
+  Rng rng(13, "perf.physics.3d", 0);
+  const envs::UniformSource noise{&rng, uniform01};
+  std::vector<typename E::Act> actions(2048);
+  for (auto& a : actions)
+    for (int i = 0; i < E::kActDim; ++i) a[i] = rng.uniform(-1.0f, 1.0f);
+  env.set_task(0);
+  env.reset(noise);
+  std::size_t next = 0;
+  const Timing t = measure(opt, [&] {
+    const auto r = env.step(actions[next++ % actions.size()]);
+    keep(&r);
+    if (r.terminated || r.truncated) env.reset(noise);
+  });
+  return 1e6 / t.median_us;
+}
+
+// worst |q - MuJoCo| over the test's tolerance, per step, of a 3D trace (> 1: the test fails)
+template <class E>
+double trace_gap(const envs::ode::JointTrace3d& trace, const envs::ode::Robot3dOptions& options) {
+  const std::array<float, 4> q = envs::ode::joint_response<E>(trace, options);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < q.size(); ++k)
+    worst = std::max(worst, std::abs(static_cast<double>(q[k]) - trace.mujoco[k]) /
+                                static_cast<double>(trace.tolerance[k]));
+  return worst;
+}
+
+// the env step at which the humanoid, from qpos0 under zero action, is done (MuJoCo: 40)
+int humanoid_fall_step(const envs::ode::Robot3dOptions& options) {
+  envs::ode::HumanoidDir env(envs::TaskFamily{}, options);
+  envs::ode::set_qpos0(env, 1.4f);
+  for (int t = 1; t <= 200; ++t)
+    if (env.step(envs::ode::HumanoidDir::Act::Zero()).terminated) return t;
+  return 0;
+}
+
+// the ODE ant and humanoid at sub-step counts, against MuJoCo's env rate in this run
+void bench_physics_3d(Context& ctx, const std::string& key) {
+  double mujoco_ant = 0.0, mujoco_humanoid = 0.0;
+#if CSRO_HAVE_MUJOCO
+  {
+    envs::mujoco::AntGoal ant{envs::TaskFamily{}};
+    mujoco_ant = env_rate(ctx.opt, ant);
+    envs::mujoco::HumanoidDir humanoid{envs::TaskFamily{}};
+    mujoco_humanoid = env_rate(ctx.opt, humanoid);
+  }
+#endif
+  Table table({"ode 3d robot", "sub-steps", "env steps/s", "/ mujoco", "trace 1: err / tol",
+               "trace 2: err / tol", "zero-action fall step"});
+  auto row = [&](const std::string& robot, int substeps, double rate, double mujoco, double err1,
+                 double err2, int fall) {
+    const std::string fig = key + "_" + robot + "_ode_s" + std::to_string(substeps);
+    ctx.figures.set(fig + "_steps_per_s", rate);
+    if (mujoco > 0.0) ctx.figures.set(fig + "_vs_mujoco", rate / mujoco);
+    ctx.figures.set(fig + "_trace1_err_of_tol", err1);
+    ctx.figures.set(fig + "_trace2_err_of_tol", err2);
+    if (fall > 0) ctx.figures.set(fig + "_fall_step", fall);
+    table.row({robot, std::to_string(substeps), fmt_num(rate, 0),
+               mujoco > 0.0 ? fmt_num(rate / mujoco, 2) + "x" : "-", fmt_num(err1, 2),
+               fmt_num(err2, 2), fall > 0 ? std::to_string(fall) : "-"});
+  };
+  for (const int substeps : {8, 7, 6}) {
+    envs::ode::Robot3dOptions o;
+    o.substeps = substeps;
+    envs::ode::AntGoal env(envs::TaskFamily{}, o);
+    row("ant", substeps, env_rate(ctx.opt, env), mujoco_ant,
+        trace_gap<envs::ode::AntGoal>(envs::ode::kAntHipTrace, o),
+        trace_gap<envs::ode::AntGoal>(envs::ode::kAntAnkleTrace, o), 0);
+  }
+  for (const int substeps : {6, 5, 4, 3}) {
+    envs::ode::Robot3dOptions o;
+    o.substeps = substeps;
+    envs::ode::HumanoidDir env(envs::TaskFamily{}, o);
+    row("humanoid", substeps, env_rate(ctx.opt, env), mujoco_humanoid,
+        trace_gap<envs::ode::HumanoidDir>(envs::ode::kHumanoidKneeTrace, o),
+        trace_gap<envs::ode::HumanoidDir>(envs::ode::kHumanoidAbdomenTrace, o),
+        humanoid_fall_step(o));
+  }
+  std::printf(
+      "%s(one core; env steps on random actions; first row of each robot = its default; trace 1 /"
+      " 2: ant hip / ankle, humanoid knee / abdomen_y, welded torso, spec 4.6: worst |q - MuJoCo|"
+      " over the test's tolerance at that step, > 1 fails tests/envs/test_ode_3d.cpp; fall step:"
+      " zero action from qpos0, MuJoCo 40, the test accepts 36-44)\n\n",
+      (ctx.opt.markdown ? table.markdown() : table.str()).c_str());
+}
+
+// the planar cheetah on Box2D and ODE settings, against MuJoCo's control rate in this run
+void bench_physics_cheetah(Context& ctx, const std::string& key) {
   std::vector<Variant> rows;
   using envs::box2d::Armature;
   struct Box2dSetting {
     Armature armature;
     int velocity_iterations, position_iterations;
   };
-  for (const Box2dSetting s : {Box2dSetting{Armature::rotor, 10, 6}, {Armature::rotor, 8, 3},
-                               {Armature::rotor, 6, 3}, {Armature::rotor, 5, 2},
-                               {Armature::lumped, 10, 6}, {Armature::lumped, 5, 2}}) {
+  for (const Box2dSetting s : {Box2dSetting{Armature::rotor, 10, 6},
+                               {Armature::rotor, 8, 3},
+                               {Armature::rotor, 6, 3},
+                               {Armature::rotor, 5, 2},
+                               {Armature::lumped, 10, 6},
+                               {Armature::lumped, 5, 2}}) {
     envs::box2d::RobotOptions o;
     o.armature = s.armature;
     o.velocity_iterations = s.velocity_iterations;
@@ -155,6 +254,19 @@ void bench_physics(Context& ctx) {
       " |MuJoCo| of the cheetah's welded-torso traces, spec 4.6; gap over %d random control"
       " periods)\n\n",
       (ctx.opt.markdown ? table.markdown() : table.str()).c_str(), kEpisode, kGapSteps);
+}
+
+}  // namespace
+
+void bench_physics(Context& ctx) {
+  for (const std::string key : {"physics_cheetah", "physics_3d"}) {
+    if (!selected(ctx.opt, key)) continue;
+    std::fprintf(stderr, "  %s\n", key.c_str());
+    if (key == "physics_cheetah")
+      bench_physics_cheetah(ctx, key);
+    else
+      bench_physics_3d(ctx, key);
+  }
 }
 
 }  // namespace csro::perf

@@ -16,6 +16,7 @@
 #include "engine/core/rng.hpp"
 #include "envs/ode/ant_goal.hpp"
 #include "envs/ode/humanoid_dir.hpp"
+#include "envs/ode/joint_traces_3d.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace {
@@ -89,38 +90,6 @@ std::uint64_t rollout_hash(E& env, std::uint64_t seed, int steps) {
     }
   }
   return h.h;
-}
-
-template <class E>
-void set_qpos0(E& env, float z) {
-  std::array<float, E::kQposDim> q{};
-  std::array<float, E::kQvelDim> v{};
-  q[2] = z;
-  q[3] = 1.0f;
-  env.set_state(q, v);
-}
-
-// qpos[7 + joint] after env steps 1, 2, 5, 10 with the torso welded, contacts off and action u
-// on one actuator (spec 4.6).
-template <class E>
-std::array<float, 4> joint_response(float z, int actuator, int joint, float u) {
-  Robot3dOptions opt;
-  opt.fixed_root = true;
-  opt.contacts = false;
-  E env(TaskFamily{}, opt);
-  set_qpos0(env, z);
-  typename E::Act a = E::Act::Zero();
-  a[actuator] = u;
-  std::array<float, 4> out{};
-  std::size_t k = 0;
-  std::array<float, E::kQposDim> q{};
-  std::array<float, E::kQvelDim> v{};
-  for (int t = 1; t <= 10; ++t) {
-    env.step(a);
-    env.get_state(q, v);
-    if (t == 1 || t == 2 || t == 5 || t == 10) out[k++] = q[static_cast<std::size_t>(7 + joint)];
-  }
-  return out;
 }
 
 }  // namespace
@@ -225,23 +194,17 @@ TEST_SUITE("unit") {
     // knee: starts 2 deg outside its stop like MuJoCo, and the different stop model shows most in
     // the first step (0.017 of 0.06); later the swing agrees to 0.04 (2-5%). abdomen_y (against
     // its spring, the whole lower body attached) agrees to 1.5e-3.
-    const auto hip = joint_response<AntGoal>(0.75f, 2, 0, 0.5f);
-    const auto ankle = joint_response<AntGoal>(0.75f, 3, 1, 0.5f);
-    const auto knee = joint_response<HumanoidDir>(1.4f, 6, 6, -0.5f);
-    const auto abdomen = joint_response<HumanoidDir>(1.4f, 0, 1, 0.5f);
-    const float hip_ref[4] = {0.0900f, 0.3555f, 0.5268f, 0.5251f};
-    const float ankle_ref[4] = {0.4618f, 1.1246f, 1.2252f, 1.2232f};
-    const float knee_ref[4] = {-0.0615f, -0.2074f, -0.8123f, -1.8063f};
-    const float abdomen_ref[4] = {0.0027f, 0.0078f, 0.0276f, 0.0657f};
-    const float ant_tol[4] = {0.02f, 0.06f, 0.035f, 0.035f};
-    const float knee_tol[4] = {0.025f, 0.05f, 0.05f, 0.05f};
-    for (std::size_t k = 0; k < 4; ++k) {
-      CAPTURE(k);
-      CHECK(std::abs(hip[k] - hip_ref[k]) < ant_tol[k]);
-      CHECK(std::abs(ankle[k] - ankle_ref[k]) < ant_tol[k]);
-      CHECK(std::abs(knee[k] - knee_ref[k]) < knee_tol[k]);
-      CHECK(std::abs(abdomen[k] - abdomen_ref[k]) < 0.0025f);
-    }
+    auto check = [](const JointTrace3d& trace, const std::array<float, 4>& q) {
+      CAPTURE(trace.joint);
+      for (std::size_t k = 0; k < 4; ++k) {
+        CAPTURE(k);
+        CHECK(std::abs(q[k] - trace.mujoco[k]) < trace.tolerance[k]);
+      }
+    };
+    check(kAntHipTrace, joint_response<AntGoal>(kAntHipTrace));
+    check(kAntAnkleTrace, joint_response<AntGoal>(kAntAnkleTrace));
+    check(kHumanoidKneeTrace, joint_response<HumanoidDir>(kHumanoidKneeTrace));
+    check(kHumanoidAbdomenTrace, joint_response<HumanoidDir>(kHumanoidAbdomenTrace));
   }
 
   TEST_CASE("ode 3d ant: the armature resists the joints, not the torso") {
