@@ -5,7 +5,8 @@
 // and the largest hinge anchor gap over a random-action run; and the ODE ant and humanoid envs at
 // fewer sub-steps, beside the deviation of their joint traces (envs/ode/joint_traces_3d.hpp) and
 // the humanoid's zero-action fall step (spec 4.5). Each rate is a ratio to MuJoCo 2.2.2's on the
-// same robot in this run. The defaults are the first row of each robot; nothing here changes them.
+// same robot in this run. Each robot's first row is its default (read from its model), and nothing
+// here changes them.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -167,7 +168,8 @@ void bench_physics_3d(Context& ctx, const std::string& key) {
                mujoco > 0.0 ? fmt_num(rate / mujoco, 2) + "x" : "-", fmt_num(err1, 2),
                fmt_num(err2, 2), fall > 0 ? std::to_string(fall) : "-"});
   };
-  for (const int substeps : {8, 7, 6}) {
+  const int ant_default = envs::ode::AntRobot::spec().substeps;
+  for (const int substeps : {ant_default, ant_default - 1, ant_default - 2}) {
     envs::ode::Robot3dOptions o;
     o.substeps = substeps;
     envs::ode::AntGoal env(envs::TaskFamily{}, o);
@@ -175,7 +177,9 @@ void bench_physics_3d(Context& ctx, const std::string& key) {
         trace_gap<envs::ode::AntGoal>(envs::ode::kAntHipTrace, o),
         trace_gap<envs::ode::AntGoal>(envs::ode::kAntAnkleTrace, o), 0);
   }
-  for (const int substeps : {6, 5, 4, 3}) {
+  const int humanoid_default = envs::ode::HumanoidRobot::spec().substeps;
+  for (const int substeps :
+       {humanoid_default, humanoid_default - 1, humanoid_default - 2, humanoid_default - 3}) {
     envs::ode::Robot3dOptions o;
     o.substeps = substeps;
     envs::ode::HumanoidDir env(envs::TaskFamily{}, o);
@@ -200,7 +204,9 @@ void bench_physics_cheetah(Context& ctx, const std::string& key) {
     Armature armature;
     int velocity_iterations, position_iterations;
   };
-  for (const Box2dSetting s : {Box2dSetting{Armature::rotor, 10, 6},
+  const Box2dSetting defaults{Armature::rotor, envs::kCheetah.velocity_iterations,
+                              envs::kCheetah.position_iterations};
+  for (const Box2dSetting s : {defaults,
                                {Armature::rotor, 8, 3},
                                {Armature::rotor, 6, 3},
                                {Armature::rotor, 5, 2},
@@ -219,7 +225,7 @@ void bench_physics_cheetah(Context& ctx, const std::string& key) {
             std::to_string(s.position_iterations) + " iterations",
         o));
   }
-  for (const int substeps : {20, 10, 5, 4, 3, 2}) {
+  for (const int substeps : {envs::ode::default_substeps(envs::kCheetah), 10, 5, 4, 3, 2}) {
     envs::ode::RobotOptions o;
     o.substeps = substeps;
     char setting[64];
@@ -259,13 +265,13 @@ void bench_physics_cheetah(Context& ctx, const std::string& key) {
 }  // namespace
 
 void bench_physics(Context& ctx) {
-  for (const std::string key : {"physics_cheetah", "physics_3d"}) {
-    if (!selected(ctx.opt, key)) continue;
-    std::fprintf(stderr, "  %s\n", key.c_str());
-    if (key == "physics_cheetah")
-      bench_physics_cheetah(ctx, key);
-    else
-      bench_physics_3d(ctx, key);
+  if (selected(ctx.opt, "physics_cheetah")) {
+    std::fprintf(stderr, "  physics_cheetah\n");
+    bench_physics_cheetah(ctx, "physics_cheetah");
+  }
+  if (selected(ctx.opt, "physics_3d")) {
+    std::fprintf(stderr, "  physics_3d\n");
+    bench_physics_3d(ctx, "physics_3d");
   }
 }
 
