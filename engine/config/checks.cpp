@@ -38,9 +38,12 @@ class Checks {
       reject("algo.np_random_steps", "more random steps than the meta-test run has",
              fmt::format("-1 or at most algo.num_steps_per_eval ({})", a.num_steps_per_eval),
              std::to_string(a.np_random_steps));
-    if (static_cast<std::int64_t>(a.num_exp_traj_eval) * e.max_path_length > a.num_steps_per_eval)
-      reject("algo.num_exp_traj_eval", "z would never be inferred during a meta-test run",
-             fmt::format("num_exp_traj_eval * env.max_path_length <= algo.num_steps_per_eval ({})",
+    // np_online and prior first infer z once K * P evaluation steps are done and stop at E: with
+    // K * P >= E no scored episode of theirs is played with an inferred z, only with z = 0
+    if (static_cast<std::int64_t>(a.num_exp_traj_eval) * e.max_path_length >= a.num_steps_per_eval)
+      reject("algo.num_exp_traj_eval",
+             "no np_online or prior episode would be played with an inferred z",
+             fmt::format("num_exp_traj_eval * env.max_path_length < algo.num_steps_per_eval ({})",
                          a.num_steps_per_eval),
              fmt::format("{} * {}", a.num_exp_traj_eval, e.max_path_length));
     if (c.seed_steps >= c.total_steps)

@@ -32,7 +32,7 @@ const std::vector<std::string> kTinyCheetah = {"env.n_tasks=12",
                                                "algo.batch_size=16",
                                                "algo.num_iterations=2",
                                                "algo.num_train_steps_per_itr=3",
-                                               "algo.num_steps_per_eval=200",
+                                               "algo.num_steps_per_eval=400",
                                                "algo.num_exp_traj_eval=1",
                                                "util.checkpoint_every=1"};
 

@@ -26,10 +26,11 @@ const std::string kTiny =
     " --set collect.sample_eval_episodes=1 --set 'data.train_epoch=[100, 300, 100]'"
     " --set 'data.eval_epoch=[100, 300, 100]' --set algo.meta_batch=4 --set data.n_trj=1";
 
-// and a tiny meta-training on it: 2 iterations of 3 steps, one 200-step evaluation episode
+// and a tiny meta-training on it: 2 iterations of 3 steps, two 200-step evaluation episodes (the
+// second with an inferred z)
 const std::string kTinyTraining =
     " --set algo.embedding_batch_size=32 --set algo.batch_size=16 --set algo.num_iterations=2"
-    " --set algo.num_train_steps_per_itr=3 --set algo.num_steps_per_eval=200 --set "
+    " --set algo.num_train_steps_per_itr=3 --set algo.num_steps_per_eval=400 --set "
     "algo.num_exp_traj_eval=1";
 
 // box2d and the first other backend of the cheetah in this build

@@ -320,6 +320,11 @@ TEST_SUITE("unit") {
     CHECK(error_of([&] { cfg::load_file(point, sets({"algo.np_random_steps=401"})); }).key ==
           "algo.np_random_steps");
     CHECK(error_of([&] { cfg::load_file(point, sets({"data.n_trj=51"})); }).key == "data.n_trj");
+    // z first inferred after K * P evaluation steps: at K * P = E no scored episode would use it
+    CHECK(error_of([&] { cfg::load_file(point, sets({"algo.num_steps_per_eval=20"})); }).key ==
+          "algo.num_exp_traj_eval");
+    CHECK(cfg::load_file(point, sets({"algo.num_steps_per_eval=21"})).algo.num_steps_per_eval ==
+          21);
     CHECK(error_of([&] {
             cfg::load_file(point, sets({"data.eval_epoch=[2200, 5200, 200]"}));
           }).key == "data.eval_epoch");
