@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/rng.hpp"
 #include "kernels/kernels.hpp"
 #include "perf/harness.hpp"
 #include "perf/peak.hpp"
@@ -49,6 +50,11 @@ struct Context {
     return threads >= 2 ? p.gflops_t2 : p.gflops_t1;
   }
 };
+
+// the uniforms of an envs::UniformSource (an env's reset noise) from a csro::Rng
+inline float uniform01(void* rng) {
+  return static_cast<Rng*>(rng)->uniform();
+}
 
 // first call measures, second call re-measures and keeps the better figure per ISA
 void bench_peaks(Context& ctx);

@@ -21,10 +21,6 @@
 namespace csro::perf {
 namespace {
 
-float uniform01(void* state) {
-  return static_cast<Rng*>(state)->uniform();
-}
-
 // the targets of the issues: cheetah on Box2D >= 25k, ant on ODE >= 6k env steps/s on one core
 double target_of(std::string_view name, std::string_view backend) {
   if (name == "cheetah_vel" && backend == "box2d") return 25'000.0;

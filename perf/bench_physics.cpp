@@ -100,10 +100,6 @@ Variant measure_variant(const Options& opt, std::string name, std::string settin
   return v;
 }
 
-float uniform01(void* state) {
-  return static_cast<Rng*>(state)->uniform();
-}
-
 // env steps per second of E on random actions, a reset when an episode ends (as bench_envs.cpp)
 template <class E>
 double env_rate(const Options& opt, E& env) {
